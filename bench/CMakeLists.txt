@@ -1,0 +1,1 @@
+# Benchmarks: separate programs that print JSON (never timed tests).

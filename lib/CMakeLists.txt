@@ -1,0 +1,2 @@
+# One subdirectory per library, in dependency order (DESIGN.md §2).
+add_subdirectory(core)

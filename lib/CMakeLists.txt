@@ -1,2 +1,3 @@
 # One subdirectory per library, in dependency order (DESIGN.md §2).
 add_subdirectory(core)
+add_subdirectory(kinematics)

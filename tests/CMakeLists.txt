@@ -9,5 +9,6 @@ add_library(flapfsi_test_main_plain STATIC support/catch_main_plain.cpp)
 target_link_libraries(flapfsi_test_main_plain PUBLIC flapfsi_test_support)
 
 add_subdirectory(core)
+add_subdirectory(kinematics)
 add_subdirectory(packaging)
 add_subdirectory(scripts)

@@ -1,0 +1,3 @@
+flapfsi_add_library(kinematics
+  SOURCES fourier_series.cpp wing_kinematics.cpp flapping.cpp morphology.cpp
+  PUBLIC_DEPS flapfsi::core)

@@ -1,3 +1,4 @@
 # One subdirectory per library, in dependency order (DESIGN.md §2).
 add_subdirectory(core)
 add_subdirectory(kinematics)
+add_subdirectory(dynamics)

@@ -10,5 +10,6 @@ target_link_libraries(flapfsi_test_main_plain PUBLIC flapfsi_test_support)
 
 add_subdirectory(core)
 add_subdirectory(kinematics)
+add_subdirectory(dynamics)
 add_subdirectory(packaging)
 add_subdirectory(scripts)

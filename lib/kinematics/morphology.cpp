@@ -306,3 +306,17 @@ FlyerMorphology macroglossum_stellatarum() {
 }
 
 }  // namespace flapfsi::kinematics
+
+namespace flapfsi::kinematics {
+
+TriangleMesh body_surface_mesh(const FlyerMorphology& f, int n_lat, int n_lon) {
+  return make_ellipsoid_mesh(f.body.semi_axes_m.x(), f.body.semi_axes_m.y(), f.body.semi_axes_m.z(),
+                             n_lat, n_lon);
+}
+
+TriangleMesh wing_surface_mesh(const FlyerMorphology& f, WingSide side) {
+  const TriangleMesh left = make_thin_plate_mesh(f.wing.planform.outline(), f.wing.thickness_m);
+  return side == WingSide::left ? left : mirrored_y(left);
+}
+
+}  // namespace flapfsi::kinematics

@@ -83,3 +83,18 @@ TEST_CASE("mass properties that no body can have are rejected") {
   REQUIRE_THROWS_AS(ellipsoid_mass_properties(0.0, Vec3(1, 1, 1)), ConfigError);
   REQUIRE_THROWS_AS(WingPlanform::from_chord_distribution(0.02, {0.0, 0.5}, {0.01, 0.01}), ConfigError);
 }
+
+TEST_CASE("surface meshes of the hawkmoth: closed, outward, with the right volume") {
+  const FlyerMorphology f = macroglossum_stellatarum();
+  const TriangleMesh body = body_surface_mesh(f, 48, 64);
+  REQUIRE(body.is_closed_and_consistently_oriented());
+  // The inscribed polyhedron converges at second order: 2.6e-3 low at 48 x 64.
+  const Vec3 ax = f.body.semi_axes_m;
+  REQUIRE(body.signed_volume() == Approx(4.0 / 3.0 * pi * ax.prod()).epsilon(5e-3));
+  for (WingSide side : {WingSide::left, WingSide::right}) {
+    const TriangleMesh w = wing_surface_mesh(f, side);
+    REQUIRE(w.is_closed_and_consistently_oriented());
+    REQUIRE(w.signed_volume() == Approx(f.wing.planform.area() * f.wing.thickness_m).epsilon(1e-10));
+    REQUIRE((side == WingSide::left ? 1.0 : -1.0) * w.centroid_of_area().y() > 0.0);
+  }
+}

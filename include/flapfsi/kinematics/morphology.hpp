@@ -115,3 +115,13 @@ struct FlyerMorphology {
 FlyerMorphology macroglossum_stellatarum();
 
 }  // namespace flapfsi::kinematics
+
+#include "flapfsi/kinematics/surface_mesh.hpp"
+
+namespace flapfsi::kinematics {
+/// Body surface (ellipsoid) in the body frame.
+TriangleMesh body_surface_mesh(const FlyerMorphology& flyer, int n_lat = 24, int n_lon = 32);
+/// Wing surface (thin plate of the planform, wing thickness) in its wing frame;
+/// the right wing is the mirror image of the left.
+TriangleMesh wing_surface_mesh(const FlyerMorphology& flyer, WingSide side);
+}  // namespace flapfsi::kinematics

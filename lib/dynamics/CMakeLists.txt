@@ -1,0 +1,3 @@
+flapfsi_add_library(dynamics
+  SOURCES multibody.cpp integrators.cpp controllers.cpp
+  PUBLIC_DEPS flapfsi::kinematics)

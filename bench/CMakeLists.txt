@@ -1,1 +1,8 @@
 # Benchmarks: separate programs that print JSON (never timed tests).
+function(flapfsi_add_benchmark name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE flapfsi::flapfsi)
+  flapfsi_target_warnings(${name})
+endfunction()
+
+flapfsi_add_benchmark(dynamics_bench)

@@ -6,3 +6,4 @@ function(flapfsi_add_example name)
 endfunction()
 
 flapfsi_add_example(orientation_integration)
+flapfsi_add_example(hawkmoth_wing_inertia)

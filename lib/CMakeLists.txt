@@ -2,3 +2,4 @@
 add_subdirectory(core)
 add_subdirectory(kinematics)
 add_subdirectory(dynamics)
+add_subdirectory(aero)

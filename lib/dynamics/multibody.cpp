@@ -189,6 +189,10 @@ PartArray MultibodyFlyer::part_kinematics(const BodyState& s) const {
     k.com_W = s.p_WB + R * c;
     k.v_com_W = s.v_WB_W + R * (s.w_WB_B.cross(c) + dc);
     k.w_WP_W = R * (s.w_WB_B + w_rel);
+    // Accelerations with the body's own acceleration taken as zero.
+    const Vec3& w = s.w_WB_B;
+    k.a_com_W = R * (w.cross(w.cross(c)) + 2.0 * w.cross(dc) + ddc);
+    k.dw_WP_W = R * (dw_rel + w.cross(w_rel));
   }
   return out;
 }

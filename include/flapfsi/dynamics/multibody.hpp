@@ -78,8 +78,8 @@ struct PartKinematics {
   Vec3 com_W = Vec3::Zero();
   Vec3 v_com_W = Vec3::Zero();
   Vec3 w_WP_W = Vec3::Zero();
-  Vec3 a_com_W = Vec3::Zero();   ///< filled by MultibodyFlyer::evaluate
-  Vec3 dw_WP_W = Vec3::Zero();   ///< filled by MultibodyFlyer::evaluate
+  Vec3 a_com_W = Vec3::Zero();   ///< complete after evaluate(); see part_kinematics()
+  Vec3 dw_WP_W = Vec3::Zero();
   /// Velocity of a point of the part.
   Vec3 velocity_of(const Vec3& q_W) const { return v_com_W + w_WP_W.cross(q_W - com_W); }
 };
@@ -91,7 +91,7 @@ class LoadModel {
  public:
   virtual ~LoadModel() = default;
   /// Wrench on each part at time t for the parts' poses and velocities
-  /// (accelerations in `parts` are not yet known and are zero).
+  /// (accelerations in `parts` exclude the body's own, not yet known).
   virtual WrenchArray loads(double t_s, const PartArray& parts) = 0;
 };
 
@@ -120,7 +120,9 @@ class MultibodyFlyer {
                  std::shared_ptr<kinematics::FlappingKinematics> kinematics, DofMask mask,
                  double gravity_mps2 = standard_gravity_mps2);
 
-  /// Poses and velocities of all parts (accelerations zero).
+  /// Poses and velocities of all parts; accelerations are those of the
+  /// prescribed wing motion with the body's own acceleration taken as zero
+  /// (what load models get: the body acceleration is not yet known then).
   PartArray part_kinematics(const BodyState& s) const;
   /// Body accelerations for the given external loads (gravity added here).
   Evaluation evaluate(const BodyState& s, const WrenchArray& loads) const;

@@ -44,6 +44,7 @@ set_target_properties(flapfsi_flapfsi PROPERTIES EXPORT_NAME flapfsi)
 install(TARGETS flapfsi_flapfsi EXPORT flapfsiTargets)
 
 add_subdirectory(lib)
+add_subdirectory(apps)
 
 if(FLAPFSI_BUILD_TESTS)
   enable_testing()

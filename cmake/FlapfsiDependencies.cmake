@@ -5,6 +5,8 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(SuiteSparse REQUIRED COMPONENTS UMFPACK CHOLMOD KLU)
+find_package(tomlplusplus 3 REQUIRED)   # case files (flapfsi::sim)
+find_package(CLI11 2 REQUIRED)          # the flapfsi command (apps/cli)
 
 # Kokkos >= 3.4. No version in find_package: Kokkos 4.x's version file only
 # accepts requests for its own major version, and we must accept both.

@@ -7,3 +7,4 @@ endfunction()
 
 flapfsi_add_example(orientation_integration)
 flapfsi_add_example(hawkmoth_wing_inertia)
+flapfsi_add_example(pitch_moment_sweep)

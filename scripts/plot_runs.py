@@ -9,6 +9,7 @@ writes into PLOTS_DIR:
   speed.png       forward and vertical speed against wingbeats
   forces.png      every *_N and *_Nm column of history.csv
   wingtips.png    left-wing tip path relative to the wing root, body frame
+                  (the whole run; the paper's Fig. 5 shows it at top speed)
 """
 import argparse
 import csv
@@ -93,9 +94,12 @@ def main():
         for label, _, t in runs:
             if t is None:
                 continue
-            ax.plot(t["left_x_B_m"], t["left_z_B_m"], label=label, lw=0.8)
-        ax.set_xlabel("tip x, body frame (m)")
-        ax.set_ylabel("tip z, body frame (m)")
+            # Relative to the wing root when the run wrote it (flapfsi run does).
+            kx, kz = ("left_x_rel_B_m", "left_z_rel_B_m") if "left_x_rel_B_m" in t else ("left_x_B_m", "left_z_B_m")
+            ax.plot(t[kx], t[kz], label=label, lw=0.8)
+        ax.plot([0.0], [0.0], "k+", ms=12, label="wing root")
+        ax.set_xlabel("tip x relative to the wing root, body frame (m)")
+        ax.set_ylabel("tip z relative to the wing root, body frame (m)")
         ax.set_aspect("equal")
         ax.grid(alpha=0.3)
         ax.legend()

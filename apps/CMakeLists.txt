@@ -1,0 +1,2 @@
+# Command-line programs.
+add_subdirectory(cli)

@@ -1,0 +1,5 @@
+add_executable(flapfsi_cli main.cpp)
+set_target_properties(flapfsi_cli PROPERTIES OUTPUT_NAME flapfsi)
+target_link_libraries(flapfsi_cli PRIVATE flapfsi::flapfsi CLI11::CLI11)
+flapfsi_target_warnings(flapfsi_cli)
+install(TARGETS flapfsi_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,325 @@
+// TOML case files mapped onto CaseConfig with strict key and range checks.
+#include "flapfsi/sim/case_config.hpp"
+
+#include "flapfsi/kinematics/wing_kinematics.hpp"
+#include "flapfsi/aero/quasi_steady.hpp"
+#include "flapfsi/dynamics/multibody.hpp"
+
+#include <toml++/toml.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <variant>
+
+namespace flapfsi::sim {
+
+CaseError::CaseError(const std::string& source, const std::string& key, const std::string& reason,
+                     const char* file, int line)
+    : ConfigError(key.empty() ? fmt::format("{}: {}", source, reason)
+                              : fmt::format("{}: key '{}': {}", source, key, reason),
+                  file, line),
+      source_(source),
+      key_(key) {}
+
+#define CASE_FAIL(source, key, ...) \
+  throw CaseError((source), (key), ::fmt::format(__VA_ARGS__), __FILE__, __LINE__)
+#define CASE_CHECK(cond, source, key, ...) \
+  do {                                     \
+    if (!(cond)) CASE_FAIL(source, key, __VA_ARGS__); \
+  } while (false)
+
+namespace {
+
+using FieldPtr = std::variant<double*, int*, bool*, std::string*>;
+struct Field {
+  const char* key;
+  FieldPtr ptr;
+};
+struct Section {
+  const char* name;
+  std::vector<Field> fields;
+};
+
+std::vector<Section> schema(CaseConfig& c) {
+  return {
+      {"flyer",
+       {{"preset", &c.flyer.preset},
+        {"total_mass_kg", &c.flyer.total_mass_kg},
+        {"wing_mass_ratio", &c.flyer.wing_mass_ratio},
+        {"frequency_hz", &c.flyer.frequency_hz},
+        {"body_angle_deg", &c.flyer.body_angle_deg},
+        {"stroke_plane_angle_deg", &c.flyer.stroke_plane_angle_deg}}},
+      {"kinematics",
+       {{"stroke_amplitude_deg", &c.kinematics.stroke_amplitude_deg},
+        {"stroke_mean_deg", &c.kinematics.stroke_mean_deg},
+        {"elevation_mean_deg", &c.kinematics.elevation_mean_deg},
+        {"elevation_amplitude_deg", &c.kinematics.elevation_amplitude_deg},
+        {"path", &c.kinematics.path},
+        {"twist_mean_deg", &c.kinematics.twist_mean_deg},
+        {"twist_amplitude_deg", &c.kinematics.twist_amplitude_deg},
+        {"response_time_beats", &c.kinematics.response_time_beats}}},
+      {"dynamics",
+       {{"dofs", &c.dynamics.dofs},
+        {"gravity_mps2", &c.dynamics.gravity_mps2},
+        {"steps_per_beat", &c.dynamics.steps_per_beat},
+        {"duration_beats", &c.dynamics.duration_beats}}},
+      {"initial", {{"velocity_x_mps", &c.initial.velocity_x_mps}, {"velocity_z_mps", &c.initial.velocity_z_mps}}},
+      {"trim",
+       {{"enabled", &c.trim.enabled},
+        {"tolerance", &c.trim.tolerance},
+        {"max_iterations", &c.trim.max_iterations}}},
+      {"aero",
+       {{"model", &c.aero.model},
+        {"coefficients", &c.aero.coefficients},
+        {"strips_per_wing", &c.aero.strips_per_wing},
+        {"air_density_kgpm3", &c.aero.air_density_kgpm3},
+        {"rotational_force", &c.aero.rotational_force},
+        {"added_mass", &c.aero.added_mass},
+        {"body_drag_coefficient", &c.aero.body_drag_coefficient},
+        {"wind_x_mps", &c.aero.wind_x_mps},
+        {"wind_z_mps", &c.aero.wind_z_mps}}},
+      {"controller",
+       {{"type", &c.controller.type},
+        {"pitch_down_amplitude_deg", &c.controller.pitch_down_amplitude_deg},
+        {"target_body_angle_deg", &c.controller.target_body_angle_deg},
+        {"max_pitch_down_beats", &c.controller.max_pitch_down_beats},
+        {"k_up_deg_per_mps", &c.controller.k_up_deg_per_mps},
+        {"k_down_deg_per_mps", &c.controller.k_down_deg_per_mps},
+        {"max_amplitude_deg", &c.controller.max_amplitude_deg}}},
+      {"output", {{"every_steps", &c.output.every_steps}, {"wingtips", &c.output.wingtips}}},
+  };
+}
+
+std::string valid_keys(const Section& s) {
+  std::string out;
+  for (const Field& f : s.fields) out += (out.empty() ? "" : ", ") + std::string(f.key);
+  return out;
+}
+
+std::string section_names(const std::vector<Section>& sch) {
+  std::string out;
+  for (const Section& s : sch) out += (out.empty() ? "" : ", ") + std::string(s.name);
+  return out;
+}
+
+std::string where(const std::string& source, const toml::node& n) {
+  const auto& r = n.source();
+  return r.begin.line > 0 ? fmt::format("{}:{}", source, r.begin.line) : source;
+}
+
+const char* type_name(const toml::node& n) {
+  switch (n.type()) {
+    case toml::node_type::string: return "a string";
+    case toml::node_type::integer: return "an integer";
+    case toml::node_type::floating_point: return "a number";
+    case toml::node_type::boolean: return "a boolean";
+    case toml::node_type::table: return "a table";
+    case toml::node_type::array: return "an array";
+    default: return "a date/time";
+  }
+}
+
+void assign(const Field& f, const toml::node& v, const std::string& src, const std::string& key) {
+  std::visit(
+      [&](auto* p) {
+        using T = std::remove_pointer_t<decltype(p)>;
+        if constexpr (std::is_same_v<T, double>) {
+          CASE_CHECK(v.is_number(), src, key, "expected a number, got {}", type_name(v));
+          *p = v.is_integer() ? static_cast<double>(*v.value<int64_t>()) : *v.value<double>();
+          CASE_CHECK(std::isfinite(*p), src, key, "expected a finite number, got {}", *p);
+        } else if constexpr (std::is_same_v<T, int>) {
+          CASE_CHECK(v.is_integer(), src, key, "expected an integer, got {}", type_name(v));
+          const int64_t x = *v.value<int64_t>();
+          CASE_CHECK(x >= -2147483647 && x <= 2147483647, src, key, "integer {} is out of range", x);
+          *p = static_cast<int>(x);
+        } else if constexpr (std::is_same_v<T, bool>) {
+          CASE_CHECK(v.is_boolean(), src, key, "expected true or false, got {}", type_name(v));
+          *p = *v.value<bool>();
+        } else {
+          CASE_CHECK(v.is_string(), src, key, "expected a string, got {}", type_name(v));
+          *p = *v.value<std::string>();
+        }
+      },
+      f.ptr);
+}
+
+void apply_table(CaseConfig& c, const toml::table& root, const std::string& src) {
+  auto sch = schema(c);
+  for (auto&& [name, node] : root) {
+    const std::string sec(name.str());
+    const Section* s = nullptr;
+    for (const Section& x : sch) {
+      if (sec == x.name) s = &x;
+    }
+    CASE_CHECK(s != nullptr, where(src, node), sec, "unknown section; valid sections: {}", section_names(sch));
+    CASE_CHECK(node.is_table(), where(src, node), sec, "expected a [{}] table, got {}", sec, type_name(node));
+    for (auto&& [k, v] : *node.as_table()) {
+      const std::string key = sec + "." + std::string(k.str());
+      const Field* f = nullptr;
+      for (const Field& x : s->fields) {
+        if (k.str() == x.key) f = &x;
+      }
+      CASE_CHECK(f != nullptr, where(src, v), key, "unknown key; valid keys in [{}]: {}", sec, valid_keys(*s));
+      assign(*f, v, where(src, v), key);
+    }
+  }
+}
+
+void apply_overrides(CaseConfig& c, const Overrides& ov) {
+  for (const auto& [key, text] : ov) {
+    const auto dot = key.find('.');
+    CASE_CHECK(dot != std::string::npos && dot > 0 && dot + 1 < key.size(), "--set", key,
+               "expected section.key=value, e.g. flyer.wing_mass_ratio=0");
+    toml::table t;
+    try {
+      const std::string doc = "v = " + text;
+      t = toml::parse(std::string_view(doc), std::string_view("--set"));
+    } catch (const toml::parse_error&) {
+      // Bare words are strings: --set controller.type=forward_pitch.
+      t = toml::table{{"v", text}};
+    }
+    toml::table sec;
+    sec.insert(key.substr(dot + 1), *t.get("v"));
+    toml::table root;
+    root.insert(key.substr(0, dot), sec);
+    apply_table(c, root, "--set");
+  }
+}
+
+}  // namespace
+
+Overrides parse_overrides(const std::vector<std::string>& assignments) {
+  Overrides out;
+  for (const std::string& a : assignments) {
+    const auto eq = a.find('=');
+    CASE_CHECK(eq != std::string::npos && eq > 0, "--set", a,
+               "expected key=value, e.g. --set flyer.wing_mass_ratio=0");
+    out.emplace_back(a.substr(0, eq), a.substr(eq + 1));
+  }
+  return out;
+}
+
+CaseConfig parse_case(const std::string& text, const std::string& source, const Overrides& ov) {
+  CaseConfig c;
+  toml::table root;
+  try {
+    root = toml::parse(std::string_view(text), std::string_view(source));
+  } catch (const toml::parse_error& e) {
+    CASE_FAIL(fmt::format("{}:{}", source, e.source().begin.line), "", "not valid TOML: {}",
+              e.description());
+  }
+  apply_table(c, root, source);
+  apply_overrides(c, ov);
+  c.validate(source);
+  return c;
+}
+
+CaseConfig load_case(const std::string& path, const Overrides& ov) {
+  std::ifstream in(path);
+  CASE_CHECK(in.good(), path, "", "cannot open the case file (does it exist and is it readable?)");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_case(ss.str(), path, ov);
+}
+
+void CaseConfig::validate(const std::string& src) const {
+  CASE_CHECK(flyer.preset == "macroglossum_stellatarum", src, "flyer.preset",
+             "unknown preset '{}'; available: macroglossum_stellatarum", flyer.preset);
+  CASE_CHECK(flyer.total_mass_kg > 0.0, src, "flyer.total_mass_kg", "must be > 0 kg, got {}", flyer.total_mass_kg);
+  CASE_CHECK(flyer.wing_mass_ratio >= 0.0 && flyer.wing_mass_ratio < 1.0, src, "flyer.wing_mass_ratio",
+             "must be in [0, 1) (mass of both wings over the total mass), got {}", flyer.wing_mass_ratio);
+  CASE_CHECK(flyer.frequency_hz > 0.0, src, "flyer.frequency_hz", "must be > 0 Hz, got {}", flyer.frequency_hz);
+  CASE_CHECK(std::abs(flyer.body_angle_deg) < 89.0, src, "flyer.body_angle_deg",
+             "must be within ±89 deg, got {}", flyer.body_angle_deg);
+  CASE_CHECK(std::abs(flyer.stroke_plane_angle_deg) <= 90.0, src, "flyer.stroke_plane_angle_deg",
+             "must be within ±90 deg, got {}", flyer.stroke_plane_angle_deg);
+  CASE_CHECK(kinematics.stroke_amplitude_deg > 0.0 && kinematics.stroke_amplitude_deg <= 180.0, src,
+             "kinematics.stroke_amplitude_deg", "must be in (0, 180] deg, got {}", kinematics.stroke_amplitude_deg);
+  try {
+    kinematics::parse_path_shape(kinematics.path);
+  } catch (const ConfigError& e) {
+    CASE_FAIL(src, "kinematics.path", "{}", e.message());
+  }
+  for (auto [k, v] : {std::pair{"kinematics.stroke_mean_deg", kinematics.stroke_mean_deg},
+                      std::pair{"kinematics.elevation_mean_deg", kinematics.elevation_mean_deg},
+                      std::pair{"kinematics.elevation_amplitude_deg", kinematics.elevation_amplitude_deg},
+                      std::pair{"kinematics.twist_mean_deg", kinematics.twist_mean_deg},
+                      std::pair{"kinematics.twist_amplitude_deg", kinematics.twist_amplitude_deg}}) {
+    CASE_CHECK(std::abs(v) <= 180.0, src, k, "must be within ±180 deg, got {}", v);
+  }
+  CASE_CHECK(kinematics.response_time_beats >= 0.0, src, "kinematics.response_time_beats",
+             "must be >= 0 beats, got {}", kinematics.response_time_beats);
+  try {
+    dynamics::DofMask::parse(dynamics.dofs);
+  } catch (const ConfigError& e) {
+    CASE_FAIL(src, "dynamics.dofs", "{}", e.message());
+  }
+  CASE_CHECK(dynamics.gravity_mps2 >= 0.0, src, "dynamics.gravity_mps2", "must be >= 0 m/s², got {}", dynamics.gravity_mps2);
+  CASE_CHECK(dynamics.steps_per_beat >= 4, src, "dynamics.steps_per_beat", "must be >= 4, got {}", dynamics.steps_per_beat);
+  CASE_CHECK(dynamics.duration_beats > 0.0, src, "dynamics.duration_beats", "must be > 0, got {}", dynamics.duration_beats);
+  CASE_CHECK(trim.tolerance > 0.0, src, "trim.tolerance", "must be > 0, got {}", trim.tolerance);
+  CASE_CHECK(trim.max_iterations >= 1, src, "trim.max_iterations", "must be >= 1, got {}", trim.max_iterations);
+  CASE_CHECK(!trim.enabled || dynamics.gravity_mps2 > 0.0, src, "trim.enabled",
+             "hover trim needs gravity (dynamics.gravity_mps2 > 0); set trim.enabled = false");
+  CASE_CHECK(aero.model == "quasi_steady", src, "aero.model",
+             "unknown model '{}'; available in this build: quasi_steady", aero.model);
+  try {
+    aero::parse_coefficient_model(aero.coefficients);
+  } catch (const ConfigError& e) {
+    CASE_FAIL(src, "aero.coefficients", "{}", e.message());
+  }
+  CASE_CHECK(aero.strips_per_wing >= 1 && aero.strips_per_wing <= 10000, src, "aero.strips_per_wing",
+             "must be in 1..10000, got {}", aero.strips_per_wing);
+  CASE_CHECK(aero.air_density_kgpm3 > 0.0, src, "aero.air_density_kgpm3", "must be > 0 kg/m³, got {}", aero.air_density_kgpm3);
+  CASE_CHECK(aero.body_drag_coefficient >= 0.0, src, "aero.body_drag_coefficient", "must be >= 0, got {}",
+             aero.body_drag_coefficient);
+  CASE_CHECK(controller.type == "none" || controller.type == "forward_pitch", src, "controller.type",
+             "unknown controller '{}'; expected none or forward_pitch", controller.type);
+  if (controller.type == "forward_pitch") {
+    CASE_CHECK(dynamics::DofMask::parse(dynamics.dofs).count_free() > 0, src, "dynamics.dofs",
+               "the forward_pitch controller flies the flyer, but dofs = '{}' frees nothing; use "
+               "longitudinal or free (or controller.type = none for a tethered run)",
+               dynamics.dofs);
+    CASE_CHECK(controller.k_up_deg_per_mps >= controller.k_down_deg_per_mps && controller.k_down_deg_per_mps >= 0.0,
+               src, "controller.k_up_deg_per_mps", "need k_up >= k_down >= 0, got k_up = {} and k_down = {}",
+               controller.k_up_deg_per_mps, controller.k_down_deg_per_mps);
+    CASE_CHECK(controller.max_amplitude_deg > 0.0 && controller.max_amplitude_deg <= 90.0, src,
+               "controller.max_amplitude_deg", "must be in (0, 90] deg, got {}", controller.max_amplitude_deg);
+    CASE_CHECK(controller.pitch_down_amplitude_deg <= controller.max_amplitude_deg, src,
+               "controller.pitch_down_amplitude_deg", "must not exceed controller.max_amplitude_deg ({}), got {}",
+               controller.max_amplitude_deg, controller.pitch_down_amplitude_deg);
+    CASE_CHECK(controller.max_pitch_down_beats > 0.0, src, "controller.max_pitch_down_beats",
+               "must be > 0, got {}", controller.max_pitch_down_beats);
+  }
+  CASE_CHECK(output.every_steps >= 1, src, "output.every_steps", "must be >= 1, got {}", output.every_steps);
+}
+
+std::string to_toml(const CaseConfig& c0) {
+  CaseConfig c = c0;
+  std::string out = "# flapfsi case, resolved: every value as used (SI units, angles in degrees)\n";
+  for (const Section& s : schema(c)) {
+    out += fmt::format("\n[{}]\n", s.name);
+    for (const Field& f : s.fields) {
+      std::visit(
+          [&](auto* p) {
+            using T = std::remove_pointer_t<decltype(p)>;
+            if constexpr (std::is_same_v<T, double>) {
+              out += fmt::format("{} = {}\n", f.key, *p);
+            } else if constexpr (std::is_same_v<T, int>) {
+              out += fmt::format("{} = {}\n", f.key, *p);
+            } else if constexpr (std::is_same_v<T, bool>) {
+              out += fmt::format("{} = {}\n", f.key, *p ? "true" : "false");
+            } else {
+              std::ostringstream q;
+              q << toml::value<std::string>(*p);
+              out += fmt::format("{} = {}\n", f.key, q.str());
+            }
+          },
+          f.ptr);
+    }
+  }
+  return out;
+}
+
+}  // namespace flapfsi::sim

@@ -1,0 +1,5 @@
+flapfsi_add_test(test_case_config SOURCES test_case_config.cpp LIBS flapfsi::sim flapfsi_test_main)
+flapfsi_add_test(test_trim SOURCES test_trim.cpp LIBS flapfsi::sim flapfsi_test_main)
+flapfsi_add_test(test_main_job SOURCES test_main_job.cpp LIBS flapfsi::sim flapfsi_test_main)
+target_compile_definitions(test_main_job PRIVATE FLAPFSI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+flapfsi_add_test(test_pitch_sweep SOURCES test_pitch_sweep.cpp LIBS flapfsi::sim flapfsi_test_main)

@@ -1,0 +1,59 @@
+// Case files: defaults, round trip of the resolved case, overrides, and one
+// clear message per mistake (file, key, reason).
+#include "catch.hpp"
+
+#include "flapfsi/sim/case_config.hpp"
+
+using namespace flapfsi;
+using namespace flapfsi::sim;
+
+TEST_CASE("an empty case gets the documented defaults and survives a round trip") {
+  const CaseConfig c = parse_case("", "empty.toml");
+  REQUIRE(c.flyer.wing_mass_ratio == 0.0466);
+  REQUIRE(c.dynamics.dofs == "longitudinal");
+  REQUIRE(c.aero.strips_per_wing == 20);
+  const std::string resolved = to_toml(c);
+  const CaseConfig back = parse_case(resolved, "resolved.toml");
+  REQUIRE(to_toml(back) == resolved);
+}
+
+TEST_CASE("values and overrides are applied") {
+  const CaseConfig c = parse_case(
+      "[flyer]\nwing_mass_ratio = 0.1\nfrequency_hz = 75\n[controller]\ntype = \"forward_pitch\"\n"
+      "k_up_deg_per_mps = 4\nk_down_deg_per_mps = 2\n",
+      "a.toml", parse_overrides({"flyer.wing_mass_ratio=0", "controller.type=none", "aero.added_mass=false"}));
+  REQUIRE(c.flyer.wing_mass_ratio == 0.0);
+  REQUIRE(c.flyer.frequency_hz == 75.0);  // an integer is accepted for a number
+  REQUIRE(c.controller.type == "none");
+  REQUIRE_FALSE(c.aero.added_mass);
+}
+
+TEST_CASE("each mistake gets one message naming the file, the key and the reason") {
+  auto message = [](const std::string& text, const Overrides& ov = {}) {
+    try {
+      parse_case(text, "case.toml", ov);
+    } catch (const CaseError& e) {
+      return e.message();
+    }
+    return std::string("no error");
+  };
+  REQUIRE(message("[flyer]\nwing_mas_ratio = 0.1\n") ==
+          "case.toml:2: key 'flyer.wing_mas_ratio': unknown key; valid keys in [flyer]: preset, "
+          "total_mass_kg, wing_mass_ratio, frequency_hz, body_angle_deg, stroke_plane_angle_deg");
+  REQUIRE(message("[flyer]\ntotal_mass_kg = -0.2\n") ==
+          "case.toml: key 'flyer.total_mass_kg': must be > 0 kg, got -0.2");
+  REQUIRE(message("[flyer]\nfrequency_hz = \"fast\"\n") ==
+          "case.toml:2: key 'flyer.frequency_hz': expected a number, got a string");
+  REQUIRE(message("[wings]\nx = 1\n") ==
+          "case.toml:1: key 'wings': unknown section; valid sections: flyer, kinematics, dynamics, "
+          "initial, trim, aero, controller, output");
+  REQUIRE(message("[flyer\n").rfind("case.toml:1: not valid TOML", 0) == 0);
+  REQUIRE(message("", parse_overrides({"flyer.mass=1"})).rfind("--set: key 'flyer.mass': unknown key", 0) == 0);
+  REQUIRE(message("[dynamics]\ndofs = \"x,heave\"\n").find("unknown degree of freedom 'heave'") != std::string::npos);
+  REQUIRE(message("[controller]\ntype = \"forward_pitch\"\nk_up_deg_per_mps = 1\n"
+                  "k_down_deg_per_mps = 0\n[dynamics]\ndofs = \"fixed\"\n")
+              .find("frees nothing") != std::string::npos);
+  REQUIRE_THROWS_WITH(load_case("/nonexistent/case.toml"),
+                      flapfsi_test::contains("/nonexistent/case.toml: cannot open the case file"));
+  REQUIRE_THROWS_AS(parse_overrides({"novalue"}), CaseError);
+}

@@ -6,3 +6,4 @@ function(flapfsi_add_benchmark name)
 endfunction()
 
 flapfsi_add_benchmark(dynamics_bench)
+flapfsi_add_benchmark(quasi_steady_bench)

@@ -189,7 +189,16 @@ bool Simulation::step() {
   if (step_ >= total_steps_) return false;
   if (step_ == 0) notify();
   aero_->begin_step(state_.t_s, dt_);
-  const dynamics::BodyState next = dynamics::rk4_step(*flyer_, aero_.get(), state_, dt_);
+  dynamics::BodyState next;
+  try {
+    next = dynamics::rk4_step(*flyer_, aero_.get(), state_, dt_);
+  } catch (const NumericalError& e) {
+    FLAPFSI_THROW(NumericalError,
+                  "the run diverged at step {} (t = {:.6f} s, {:.3f} beats): {}; the last good "
+                  "state is at t = {:.6f} s",
+                  step_ + 1, state_.t_s + dt_, (state_.t_s + dt_) * morph_.frequency_hz, e.message(),
+                  state_.t_s);
+  }
   FLAPFSI_CHECK(next.p_WB.allFinite() && next.v_WB_W.allFinite() && next.w_WB_B.allFinite() &&
                     next.q_WB.coeffs().allFinite(),
                 NumericalError,

@@ -43,5 +43,25 @@ head -1 "$work/short/history.csv" | grep -q "^t_beats,t_s,x_m,z_m,pitch_deg,u_mp
 grep -q '"wing_mass_ratio": 0' "$work/short/summary.json" && ok || bad "--set not reflected in summary.json"
 grep -q '"status": "completed"' "$work/short/summary.json" && ok || bad "summary status"
 "$FLAPFSI" check "$work/short/case.toml" > /dev/null && ok || bad "the resolved case.toml does not load"
+# A diverging run stops with a message, exit code 3, and keeps its history
+# up to the last good step with status "diverged".
+"$FLAPFSI" run "$SRC/examples/cases/hawkmoth_forward.toml" --output "$work/diverge" --set trim.enabled=false \
+  --set aero.air_density_kgpm3=1e9 --set dynamics.steps_per_beat=4 > "$work/div.log" 2>&1; rc=$?
+[ "$rc" -eq 3 ] && ok || bad "diverging run: exit code $rc, expected 3"
+grep -q "diverged at step" "$work/div.log" && ok || bad "diverging run: no message naming the step ($(tail -2 "$work/div.log"))"
+grep -q '"status": "diverged"' "$work/diverge/summary.json" 2>/dev/null && ok || bad "diverging run: summary.json lacks status diverged"
+[ "$(wc -l < "$work/diverge/history.csv")" -ge 2 ] && ! grep -qi "nan\|inf" "$work/diverge/history.csv" && ok || bad "diverging run: history not kept up to the last good state"
+
+# Ctrl-C stops the run cleanly: exit code 130, complete rows, status interrupted.
+"$FLAPFSI" run "$SRC/examples/cases/hawkmoth_forward.toml" --output "$work/int" --set dynamics.duration_beats=5000 \
+  > "$work/int.log" 2>&1 &
+pid=$!
+for _ in $(seq 50); do [ -s "$work/int.partial/history.csv" ] && break; sleep 0.1; done
+sleep 0.3
+kill -INT "$pid"; wait "$pid"; rc=$?
+[ "$rc" -eq 130 ] && ok || bad "interrupted run: exit code $rc, expected 130"
+grep -q '"status": "interrupted"' "$work/int/summary.json" 2>/dev/null && ok || bad "interrupted run: summary status"
+awk -F, 'NR > 1 && NF != 14 { bad = 1 } END { exit bad }' "$work/int/history.csv" && ok || bad "interrupted run: a truncated history row"
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

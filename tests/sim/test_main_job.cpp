@@ -65,6 +65,14 @@ double cyclic_rms(const std::vector<double>& t, const std::vector<double>& y) {
   return std::sqrt(sum / n);
 }
 
+// First time (beats) at which the body angle has dropped by `by` degrees.
+double time_to_drop(const std::vector<double>& t, const std::vector<double>& pitch, double by) {
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (pitch[i] <= pitch.front() - by) return t[i];
+  }
+  return 1e9;
+}
+
 double at(const std::vector<double>& t, const std::vector<double>& y, double tq) {
   std::size_t best = 0;
   for (std::size_t i = 0; i < t.size(); ++i) {
@@ -88,6 +96,9 @@ TEST_CASE("hawkmoth forward flight with and without wing mass: the paper's claim
   INFO("cyclic u RMS: wing mass " << cyc_u_mass << ", massless " << cyc_u_none << " m/s");
   INFO("cyclic pitch RMS: wing mass " << cyc_p_mass << ", massless " << cyc_p_none << " deg");
   INFO("body angle change in the first 3 beats: wing mass " << drop_mass << ", massless " << drop_none << " deg");
+ const double t10_mass = time_to_drop(tm, mass["pitch_deg"], 10.0);
+  const double t10_none = time_to_drop(tn, none["pitch_deg"], 10.0);
+  INFO("beats to pitch down by 10 deg: wing mass " << t10_mass << ", massless " << t10_none);
   INFO("final speed: wing mass " << mass["u_mps"].back() << ", massless " << none["u_mps"].back() << " m/s");
   // Claim 1 (reproduced): without wing mass the cyclic oscillation of the
   // forward speed is much smaller (paper Fig. 4).
@@ -97,12 +108,14 @@ TEST_CASE("hawkmoth forward flight with and without wing mass: the paper's claim
   REQUIRE(drop_none < -10.0);
   REQUIRE(mass["u_mps"].back() > 0.5);
   REQUIRE(none["u_mps"].back() > 0.5);
-  // Claims NOT reproduced by the quasi-steady model (reported in the issue
-  // note with these figures; asserted as measured so a model change shows):
+  // Claim 2 (partly reproduced): with wing mass the flyer pitches down
+  // faster at first (paper Fig. 6b) — it takes fewer beats to lose 10°...
+  REQUIRE(t10_mass < t10_none);
+  // ...but by beat 3 the massless flyer has pitched down further. Claims NOT
+  // reproduced by the quasi-steady model are asserted as measured (and
+  // reported in the issue note with these figures) so a model change shows:
+  CHECK(drop_none < drop_mass);
   // - cyclic pitch oscillation smaller without wing mass (paper Fig. 6): here larger;
   CHECK(cyc_p_none > cyc_p_mass);
-  // - faster pitch-down with wing mass in the first 3 beats (paper Fig. 6b):
-  //   here the massless flyer pitches down faster (its pitch inertia is lower).
-  CHECK(drop_none < drop_mass);
   std::filesystem::remove_all(tmp);
 }

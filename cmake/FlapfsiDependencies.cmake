@@ -7,9 +7,19 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(SuiteSparse REQUIRED COMPONENTS UMFPACK CHOLMOD KLU)
 find_package(tomlplusplus 3 REQUIRED)   # case files (flapfsi::sim)
 find_package(CLI11 2 REQUIRED)          # the flapfsi command (apps/cli)
+# nanoflann (k-d tree neighbour search in flapfsi::gfd): header-only; Debian's
+# libnanoflann-dev ships no CMake config, so only the header is looked for. Private to
+# flapfsi_gfd (no installed header includes it), hence not in flapfsiConfig.cmake.in.
+find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED
+  DOC "directory holding nanoflann.hpp (Debian: libnanoflann-dev)")
 
 # Kokkos >= 3.4. No version in find_package: Kokkos 4.x's version file only
 # accepts requests for its own major version, and we must accept both.
+# Default to the Kokkos scripts/bootstrap built (also for `pip install .`).
+if(NOT Kokkos_ROOT AND NOT Kokkos_DIR AND NOT DEFINED ENV{Kokkos_ROOT}
+   AND EXISTS ${PROJECT_SOURCE_DIR}/.deps/kokkos/.flapfsi-stamp)
+  set(Kokkos_ROOT ${PROJECT_SOURCE_DIR}/.deps/kokkos)
+endif()
 find_package(Kokkos REQUIRED)
 if(Kokkos_VERSION VERSION_LESS 3.4)
   message(FATAL_ERROR

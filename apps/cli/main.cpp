@@ -29,16 +29,6 @@ namespace {
 std::atomic<bool> interrupted{false};
 void on_sigint(int) { interrupted = true; }
 
-std::string settings_json(const flapfsi::sim::CaseConfig& c) {
-  return fmt::format(
-      "{{\"wing_mass_ratio\": {}, \"total_mass_kg\": {}, \"frequency_hz\": {}, \"dofs\": \"{}\", "
-      "\"aero_model\": \"{}\", \"coefficients\": \"{}\", \"strips_per_wing\": {}, \"controller\": "
-      "\"{}\", \"steps_per_beat\": {}, \"duration_beats\": {}, \"trim\": {}}}",
-      c.flyer.wing_mass_ratio, c.flyer.total_mass_kg, c.flyer.frequency_hz, c.dynamics.dofs,
-      c.aero.model, c.aero.coefficients, c.aero.strips_per_wing, c.controller.type,
-      c.dynamics.steps_per_beat, c.dynamics.duration_beats, c.trim.enabled ? "true" : "false");
-}
-
 // Progress bar with estimated time left, on stderr; plain lines when not a terminal.
 class Progress {
  public:
@@ -102,20 +92,16 @@ int run_case(const std::string& path, const std::vector<std::string>& sets, std:
     fmt::print(stderr, "flapfsi: {}: {}\n", path, e.message());
     return 3;
   }
-  std::unique_ptr<sim::OutputDirectory> dir;
+  std::signal(SIGINT, on_sigint);
+  fmt::print(stderr, "flapfsi: running {} -> {} ({} steps)\n", path, out, simulation->total_steps());
+  Progress progress;
+  sim::RunSummary s;
   try {
-    dir = std::make_unique<sim::OutputDirectory>(out, c.output.wingtips);
+    s = sim::run_to_directory(*simulation, c, out, std::ref(progress));
   } catch (const ConfigError& e) {
     fmt::print(stderr, "flapfsi: {}\n", e.message());
     return 2;
   }
-  sim::OutputDirectory* d = dir.get();
-  simulation->add_observer([d](const sim::StepRecord& r) { d->write(r); });
-  std::signal(SIGINT, on_sigint);
-  fmt::print(stderr, "flapfsi: running {} -> {} ({} steps)\n", path, out, simulation->total_steps());
-  Progress progress;
-  const sim::RunSummary s = simulation->run(std::ref(progress));
-  dir->finish(s, sim::to_toml(c), settings_json(c));
   fmt::print("flapfsi: {} after {:.2f} beats ({} steps) in {:.2f} s\n", s.status, s.t_end_beats, s.steps,
              s.wall_time_s);
   if (s.trim) {

@@ -15,18 +15,25 @@
 namespace flapfsi::sim {
 
 CaseError::CaseError(const std::string& source, const std::string& key, const std::string& reason,
-                     const char* file, int line)
+                     const char* file, int line, Kind kind)
     : ConfigError(key.empty() ? fmt::format("{}: {}", source, reason)
                               : fmt::format("{}: key '{}': {}", source, key, reason),
                   file, line),
       source_(source),
-      key_(key) {}
+      key_(key),
+      kind_(kind) {}
 
 #define CASE_FAIL(source, key, ...) \
   throw CaseError((source), (key), ::fmt::format(__VA_ARGS__), __FILE__, __LINE__)
 #define CASE_CHECK(cond, source, key, ...) \
   do {                                     \
     if (!(cond)) CASE_FAIL(source, key, __VA_ARGS__); \
+  } while (false)
+#define CASE_CHECK_KIND(kind, cond, source, key, ...)                                        \
+  do {                                                                                   \
+    if (!(cond))                                                                         \
+      throw CaseError((source), (key), ::fmt::format(__VA_ARGS__), __FILE__, __LINE__,   \
+                      CaseError::Kind::kind);                                            \
   } while (false)
 
 namespace {
@@ -125,19 +132,19 @@ void assign(const Field& f, const toml::node& v, const std::string& src, const s
       [&](auto* p) {
         using T = std::remove_pointer_t<decltype(p)>;
         if constexpr (std::is_same_v<T, double>) {
-          CASE_CHECK(v.is_number(), src, key, "expected a number, got {}", type_name(v));
+          CASE_CHECK_KIND(wrong_type, v.is_number(), src, key, "expected a number, got {}", type_name(v));
           *p = v.is_integer() ? static_cast<double>(*v.value<int64_t>()) : *v.value<double>();
           CASE_CHECK(std::isfinite(*p), src, key, "expected a finite number, got {}", *p);
         } else if constexpr (std::is_same_v<T, int>) {
-          CASE_CHECK(v.is_integer(), src, key, "expected an integer, got {}", type_name(v));
+          CASE_CHECK_KIND(wrong_type, v.is_integer(), src, key, "expected an integer, got {}", type_name(v));
           const int64_t x = *v.value<int64_t>();
           CASE_CHECK(x >= -2147483647 && x <= 2147483647, src, key, "integer {} is out of range", x);
           *p = static_cast<int>(x);
         } else if constexpr (std::is_same_v<T, bool>) {
-          CASE_CHECK(v.is_boolean(), src, key, "expected true or false, got {}", type_name(v));
+          CASE_CHECK_KIND(wrong_type, v.is_boolean(), src, key, "expected true or false, got {}", type_name(v));
           *p = *v.value<bool>();
         } else {
-          CASE_CHECK(v.is_string(), src, key, "expected a string, got {}", type_name(v));
+          CASE_CHECK_KIND(wrong_type, v.is_string(), src, key, "expected a string, got {}", type_name(v));
           *p = *v.value<std::string>();
         }
       },
@@ -152,15 +159,15 @@ void apply_table(CaseConfig& c, const toml::table& root, const std::string& src)
     for (const Section& x : sch) {
       if (sec == x.name) s = &x;
     }
-    CASE_CHECK(s != nullptr, where(src, node), sec, "unknown section; valid sections: {}", section_names(sch));
-    CASE_CHECK(node.is_table(), where(src, node), sec, "expected a [{}] table, got {}", sec, type_name(node));
+    CASE_CHECK_KIND(unknown_key, s != nullptr, where(src, node), sec, "unknown section; valid sections: {}", section_names(sch));
+    CASE_CHECK_KIND(wrong_type, node.is_table(), where(src, node), sec, "expected a [{}] table, got {}", sec, type_name(node));
     for (auto&& [k, v] : *node.as_table()) {
       const std::string key = sec + "." + std::string(k.str());
       const Field* f = nullptr;
       for (const Field& x : s->fields) {
         if (k.str() == x.key) f = &x;
       }
-      CASE_CHECK(f != nullptr, where(src, v), key, "unknown key; valid keys in [{}]: {}", sec, valid_keys(*s));
+      CASE_CHECK_KIND(unknown_key, f != nullptr, where(src, v), key, "unknown key; valid keys in [{}]: {}", sec, valid_keys(*s));
       assign(*f, v, where(src, v), key);
     }
   }
@@ -206,8 +213,9 @@ CaseConfig parse_case(const std::string& text, const std::string& source, const 
   try {
     root = toml::parse(std::string_view(text), std::string_view(source));
   } catch (const toml::parse_error& e) {
-    CASE_FAIL(fmt::format("{}:{}", source, e.source().begin.line), "", "not valid TOML: {}",
-              e.description());
+    throw CaseError(fmt::format("{}:{}", source, e.source().begin.line), "",
+                    fmt::format("not valid TOML: {}", e.description()), __FILE__, __LINE__,
+                    CaseError::Kind::syntax);
   }
   apply_table(c, root, source);
   apply_overrides(c, ov);
@@ -217,7 +225,7 @@ CaseConfig parse_case(const std::string& text, const std::string& source, const 
 
 CaseConfig load_case(const std::string& path, const Overrides& ov) {
   std::ifstream in(path);
-  CASE_CHECK(in.good(), path, "", "cannot open the case file (does it exist and is it readable?)");
+  CASE_CHECK_KIND(io, in.good(), path, "", "cannot open the case file (does it exist and is it readable?)");
   std::stringstream ss;
   ss << in.rdbuf();
   return parse_case(ss.str(), path, ov);

@@ -213,7 +213,8 @@ bool Simulation::step() {
   return step_ < total_steps_;
 }
 
-RunSummary Simulation::run(const std::function<bool(double)>& progress) {
+RunSummary Simulation::run(const std::function<bool(double)>& progress, int interval) {
+  FLAPFSI_CHECK(interval >= 1, ConfigError, "progress interval must be >= 1 step, got {}", interval);
   RunSummary sum;
   sum.trim = trim_;
   const auto t0 = std::chrono::steady_clock::now();
@@ -232,7 +233,7 @@ RunSummary Simulation::run(const std::function<bool(double)>& progress) {
   try {
     while (step()) {
       track();
-      if (progress && step_ % 50 == 0 && !progress(static_cast<double>(step_) / total_steps_)) {
+      if (progress && step_ % interval == 0 && !progress(static_cast<double>(step_) / total_steps_)) {
         sum.status = "interrupted";
         sum.message = fmt::format("stopped at step {} of {}", step_, total_steps_);
         break;

@@ -15,13 +15,17 @@ namespace flapfsi::sim {
 /// A case-file error: carries the source (file name or "--set") and the key.
 class CaseError : public ConfigError {
  public:
+  /// What is wrong (the Python bindings map these to KeyError, TypeError, ...).
+  enum class Kind { bad_value, unknown_key, wrong_type, syntax, io };
   CaseError(const std::string& source, const std::string& key, const std::string& reason,
-            const char* file, int line);
+            const char* file, int line, Kind kind = Kind::bad_value);
   const std::string& source() const { return source_; }
   const std::string& key() const { return key_; }
+  Kind kind() const { return kind_; }
 
  private:
   std::string source_, key_;
+  Kind kind_;
 };
 
 struct CaseConfig {

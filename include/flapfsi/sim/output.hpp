@@ -9,12 +9,18 @@
 
 #include <cstdio>
 #include <string>
+#include <vector>
 
 namespace flapfsi::sim {
 
-/// Header of history.csv (documented in docs/user-guide.md).
+/// Columns of history.csv (documented in docs/user-guide.md) and their values.
+std::vector<std::string> history_columns();
+std::vector<double> history_values(const StepRecord& r);
 std::string history_header();
 std::string history_row(const StepRecord& r);
+/// Columns of wingtips.csv and their values.
+std::vector<std::string> wingtips_columns();
+std::vector<double> wingtips_values(const StepRecord& r);
 std::string wingtips_header();
 std::string wingtips_row(const StepRecord& r);
 
@@ -43,5 +49,14 @@ class OutputDirectory {
 
 /// Writes the summary as JSON text.
 std::string summary_json(const RunSummary& s, const std::string& settings_json);
+
+/// The main settings of a case as a JSON object (for summary.json).
+std::string settings_json(const CaseConfig& c);
+
+/// Runs `sim` (built from `c`) writing DIR as the flapfsi command does: the
+/// same files, byte for byte, from the C++ API, the command and Python.
+RunSummary run_to_directory(Simulation& sim, const CaseConfig& c, const std::string& dir,
+                            const std::function<bool(double)>& progress = {},
+                            int progress_interval_steps = 50);
 
 }  // namespace flapfsi::sim

@@ -99,9 +99,10 @@ class Simulation {
 
   /// Advances one time step; returns true while the run is not finished.
   bool step();
-  /// Runs to the end. `progress(fraction)` is called now and then; returning
-  /// false from it stops the run cleanly (status "interrupted").
-  RunSummary run(const std::function<bool(double)>& progress = {});
+  /// Runs to the end. `progress(fraction)` is called every
+  /// `progress_interval_steps`; returning false from it stops the run cleanly
+  /// at a step boundary (status "interrupted"); run() again continues.
+  RunSummary run(const std::function<bool(double)>& progress = {}, int progress_interval_steps = 50);
 
   const dynamics::BodyState& state() const { return state_; }
   const kinematics::FlyerMorphology& flyer() const { return morph_; }

@@ -1,0 +1,2 @@
+# Language bindings.
+add_subdirectory(python)

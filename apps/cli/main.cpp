@@ -92,7 +92,6 @@ int run_case(const std::string& path, const std::vector<std::string>& sets, std:
     fmt::print(stderr, "flapfsi: {}: {}\n", path, e.message());
     return 3;
   }
-  std::signal(SIGINT, on_sigint);
   fmt::print(stderr, "flapfsi: running {} -> {} ({} steps)\n", path, out, simulation->total_steps());
   Progress progress;
   sim::RunSummary s;
@@ -123,6 +122,9 @@ int run_case(const std::string& path, const std::vector<std::string>& sets, std:
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Ctrl-C from the start (the hover trim can take a while): the run stops at
+  // the next step boundary and keeps complete output.
+  std::signal(SIGINT, on_sigint);
   CLI::App app{
       "flapfsi: simulate flapping-wing flight. Case files are TOML in SI units (keys name their "
       "units, angles in degrees); see docs/user-guide.md for every key and its default."};

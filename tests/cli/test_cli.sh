@@ -56,8 +56,8 @@ grep -q '"status": "diverged"' "$work/diverge/summary.json" 2>/dev/null && ok ||
 "$FLAPFSI" run "$SRC/examples/cases/hawkmoth_forward.toml" --output "$work/int" --set dynamics.duration_beats=5000 \
   > "$work/int.log" 2>&1 &
 pid=$!
-for _ in $(seq 50); do [ -s "$work/int.partial/history.csv" ] && break; sleep 0.1; done
-sleep 0.3
+for _ in $(seq 600); do grep -q "flapfsi: running" "$work/int.log" && break; sleep 0.1; done
+sleep 0.5
 kill -INT "$pid"; wait "$pid"; rc=$?
 [ "$rc" -eq 130 ] && ok || bad "interrupted run: exit code $rc, expected 130"
 grep -q '"status": "interrupted"' "$work/int/summary.json" 2>/dev/null && ok || bad "interrupted run: summary status"

@@ -10,12 +10,14 @@
 
 #include <fmt/format.h>
 
+#include "bench_util.hpp"
+
 #include <chrono>
 #include <memory>
 
 using namespace flapfsi;
 using namespace flapfsi::dynamics;
-using Clock = std::chrono::steady_clock;
+using flapfsi::bench::best_of;
 
 namespace {
 // Trivial aerodynamics: a constant lift equal to the weight on the body.
@@ -33,16 +35,6 @@ class ConstantLift : public LoadModel {
   double weight_;
 };
 
-template <typename F>
-double best_of(int repeats, F f) {
-  double best = 1e300;
-  for (int r = 0; r < repeats; ++r) {
-    const auto t0 = Clock::now();
-    f();
-    best = std::min(best, std::chrono::duration<double>(Clock::now() - t0).count());
-  }
-  return best;
-}
 }  // namespace
 
 int main() {

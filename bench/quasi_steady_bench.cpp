@@ -12,24 +12,13 @@
 
 #include <fmt/format.h>
 
+#include "bench_util.hpp"
+
 #include <chrono>
 #include <memory>
 
 using namespace flapfsi;
-using Clock = std::chrono::steady_clock;
-
-namespace {
-template <typename F>
-double best_of(int repeats, F f) {
-  double best = 1e300;
-  for (int r = 0; r < repeats; ++r) {
-    const auto t0 = Clock::now();
-    f();
-    best = std::min(best, std::chrono::duration<double>(Clock::now() - t0).count());
-  }
-  return best;
-}
-}  // namespace
+using flapfsi::bench::best_of;
 
 int main() {
   auto morph = kinematics::macroglossum_stellatarum();

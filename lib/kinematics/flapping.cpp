@@ -101,11 +101,32 @@ void FlappingKinematics::check_time(double t_s, const char* what) const {
                 what, t_s, t_update_);
 }
 
+void FlappingKinematics::frequency_state(double s, double& f, double& df) const {
+  f = f_target_;
+  df = 0.0;
+  if (inv_T_ == 0.0) return;
+  const double e = std::exp(-s * inv_T_), lin = f_A_ + f_B_ * s;
+  f = f_target_ + e * lin;
+  df = e * (f_B_ - inv_T_ * lin);
+}
+
+void FlappingKinematics::rebase_frequency(double t_s, double new_target_hz) {
+  // Call after retargeting the wings: they need the old reference time.
+  const double tau = phase(t_s);
+  double f = 0.0, df = 0.0;
+  frequency_state(t_s - t_update_, f, df);
+  f_target_ = new_target_hz;
+  f_A_ = f - f_target_;
+  f_B_ = df + inv_T_ * f_A_;
+  tau0_ = tau;
+  t_update_ = t_s;
+}
+
 double FlappingKinematics::frequency(double t_s) const {
   check_time(t_s, "frequency requested");
-  if (inv_T_ == 0.0) return f_target_;
-  const double s = t_s - t_update_;
-  return f_target_ + (f_A_ + f_B_ * s) * std::exp(-s * inv_T_);
+  double f = 0.0, df = 0.0;
+  frequency_state(t_s - t_update_, f, df);
+  return f;
 }
 
 double FlappingKinematics::phase(double t_s) const {
@@ -123,12 +144,8 @@ WingAngles FlappingKinematics::angles(WingSide side, double t_s) const {
   check_time(t_s, "wing angles requested");
   const double s = t_s - t_update_;
   const double tau = phase(t_s);
-  double f = f_target_, df = 0.0;
-  if (inv_T_ != 0.0) {
-    const double e = std::exp(-s * inv_T_), lin = f_A_ + f_B_ * s;
-    f = f_target_ + e * lin;
-    df = e * (f_B_ - inv_T_ * lin);
-  }
+  double f = 0.0, df = 0.0;
+  frequency_state(s, f, df);
   VecX c, dc, ddc;
   wings_[static_cast<std::size_t>(side_index(side))].values(s, inv_T_, c, dc, ddc);
   const int per = 1 + 2 * order_;
@@ -204,21 +221,13 @@ void FlappingKinematics::set_law(const WingAngleLaw& target, double t_s,
                                  std::optional<WingSide> side) {
   check_time(t_s, "kinematics update");
   ensure_order(std::max({target.stroke.order(), target.elevation.order(), target.twist.order()}));
-  // Bring every tracked quantity to the new reference time first.
-  const double s = t_s - t_update_;
-  const double tau = phase(t_s);
-  const double f_now = inv_T_ == 0.0 ? f_target_ : f_target_ + (f_A_ + f_B_ * s) * std::exp(-s * inv_T_);
-  const double df_now =
-      inv_T_ == 0.0 ? 0.0 : std::exp(-s * inv_T_) * (f_B_ - inv_T_ * (f_A_ + f_B_ * s));
   const VecX flat = flatten(target);
   for (int i = 0; i < 2; ++i) {
+    Tracked& w = wings_[static_cast<std::size_t>(i)];
     const bool change = !side || side_index(*side) == i;
-    retarget(wings_[static_cast<std::size_t>(i)], change ? flat : wings_[static_cast<std::size_t>(i)].target, t_s);
+    retarget(w, change ? flat : w.target, t_s);
   }
-  f_A_ = f_now - f_target_;
-  f_B_ = df_now + inv_T_ * f_A_;
-  tau0_ = tau;
-  t_update_ = t_s;
+  rebase_frequency(t_s, f_target_);
 }
 
 void FlappingKinematics::set_parameters(const StrokeParameters& target, double t_s,
@@ -242,20 +251,8 @@ void FlappingKinematics::set_frequency(double frequency_hz, double t_s) {
   FLAPFSI_CHECK(std::isfinite(frequency_hz) && frequency_hz > 0.0, ConfigError,
                 "flapping frequency_hz must be > 0, got {}", frequency_hz);
   check_time(t_s, "frequency update");
-  const double s = t_s - t_update_;
-  const double tau = phase(t_s);
-  double f_now = f_target_, df_now = 0.0;
-  if (inv_T_ != 0.0) {
-    const double e = std::exp(-s * inv_T_), lin = f_A_ + f_B_ * s;
-    f_now = f_target_ + e * lin;
-    df_now = e * (f_B_ - inv_T_ * lin);
-  }
   for (auto& w : wings_) retarget(w, w.target, t_s);
-  f_target_ = frequency_hz;
-  f_A_ = f_now - f_target_;
-  f_B_ = df_now + inv_T_ * f_A_;
-  tau0_ = tau;
-  t_update_ = t_s;
+  rebase_frequency(t_s, frequency_hz);
 }
 
 }  // namespace flapfsi::kinematics

@@ -77,6 +77,8 @@ class FlappingKinematics {
   void ensure_order(int order);
   void check_time(double t_s, const char* what) const;
   void retarget(Tracked& tr, const VecX& target, double t_s);
+  void frequency_state(double s, double& f, double& df) const;
+  void rebase_frequency(double t_s, double new_target_hz);
 
   FlappingConfig config_;
   double inv_T_ = 0.0;  // 1/T in 1/s; 0 when updates are instantaneous

@@ -5,13 +5,15 @@
 
 #include "flapfsi/core/types.hpp"
 #include "flapfsi/kinematics/flapping.hpp"
+#include "flapfsi/kinematics/surface_mesh.hpp"
 
 #include <string>
 #include <vector>
 
 namespace flapfsi::kinematics {
 
-using Outline2 = Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>;
+/// A closed planform outline, one (x, y) point per row (see surface_mesh.hpp).
+using Outline2 = PlanformOutline;
 
 /// A planform in the wing frame: y spanwise from the hinge (0) to the tip
 /// (length), x chordwise, leading edge at x_le(y) >= trailing edge x_te(y);
@@ -115,8 +117,6 @@ struct FlyerMorphology {
 FlyerMorphology macroglossum_stellatarum();
 
 }  // namespace flapfsi::kinematics
-
-#include "flapfsi/kinematics/surface_mesh.hpp"
 
 namespace flapfsi::kinematics {
 /// Body surface (ellipsoid) in the body frame.

@@ -33,6 +33,7 @@ err=$("$FLAPFSI" run "$work/missing.toml" --output "$work/out_missing" 2>&1 >/de
 [ "$rc" -eq 2 ] && printf '%s' "$err" | grep -q "cannot open the case file" && [ ! -e "$work/out_missing" ] && ok || bad "missing file: rc $rc, '$err'"
 
 "$FLAPFSI" check "$SRC/examples/cases/hawkmoth_forward.toml" > /dev/null && ok || bad "check of the main case failed"
+"$FLAPFSI" check "$SRC/examples/cases/hawkmoth_hover.toml" > /dev/null && ok || bad "check of the hover case failed"
 "$FLAPFSI" --help | grep -q "run" && ok || bad "--help does not document run"
 "$FLAPFSI" run "$SRC/examples/cases/hawkmoth_forward.toml" --output "$work/short" \
   --set dynamics.duration_beats=2 --set flyer.wing_mass_ratio=0 > "$work/run.log" 2>&1 && ok || bad "short run failed: $(tail -3 "$work/run.log")"

@@ -1,0 +1,404 @@
+// Krylov solvers on LinearOperator<Space>: preconditioned CG (SPD), BiCGStab
+// (van der Vorst 1992, right-preconditioned, as used for the pressure system of
+// the reference method) and restarted GMRES(m) (right-preconditioned, modified
+// Gram–Schmidt, Givens rotations).
+//
+// Common behaviour: x is the initial guess (warm start); convergence when the
+// residual norm <= max(rtol ||b||, atol); the residual history starts with
+// ||b − A x0||; the returned residual_norm is recomputed as ||b − A x||.
+// Breakdowns (rho, (r̂, v) or omega ≈ 0, p·Ap <= 0 in CG) and non-finite
+// values throw NumericalError instead of returning NaN. With a constant null
+// space (SolverParams::null_space), b is checked for compatibility and
+// projected to zero mean, preconditioned vectors and the returned x too.
+#pragma once
+
+#include "flapfsi/core/error.hpp"
+#include "flapfsi/core/log.hpp"
+#include "flapfsi/linalg/preconditioner.hpp"
+#include "flapfsi/linalg/solver.hpp"
+
+#include <cmath>
+#include <memory>
+#include <utility>
+#include <vector>
+
+namespace flapfsi::linalg {
+
+// ---- fused kernels of the solvers (free functions: lambdas never capture this) ----
+
+/// CG: x += alpha p; r −= alpha q; returns r·r.
+template <class Space>
+double cg_update(double alpha, const Vector<Space>& p, const Vector<Space>& q,
+                 const Vector<Space>& x, const Vector<Space>& r) {
+  return reduce_sum<Space, 1>(
+             "flapfsi::linalg::cg_update", x.extent(0),
+             KOKKOS_LAMBDA(const int i, SumN<1>& acc) {
+               x(i) += alpha * p(i);
+               const double ri = r(i) - alpha * q(i);
+               r(i) = ri;
+               acc.v[0] += ri * ri;
+             })
+      .v[0];
+}
+
+/// BiCGStab: p = r + beta (p − omega v).
+template <class Space>
+void bicgstab_direction(const Vector<Space>& r, double beta, double omega, const Vector<Space>& v,
+                        const Vector<Space>& p) {
+  Kokkos::parallel_for(
+      "flapfsi::linalg::bicgstab_direction", Kokkos::RangePolicy<Space>(0, p.extent(0)),
+      KOKKOS_LAMBDA(const int i) { p(i) = r(i) + beta * (p(i) - omega * v(i)); });
+}
+
+/// s = r − alpha v; returns s·s.
+template <class Space>
+double bicgstab_half_step(const Vector<Space>& r, double alpha, const Vector<Space>& v,
+                          const Vector<Space>& s) {
+  return reduce_sum<Space, 1>(
+             "flapfsi::linalg::bicgstab_half_step", s.extent(0),
+             KOKKOS_LAMBDA(const int i, SumN<1>& acc) {
+               const double si = r(i) - alpha * v(i);
+               s(i) = si;
+               acc.v[0] += si * si;
+             })
+      .v[0];
+}
+
+/// x += alpha ph + omega sh; r = s − omega t; returns {r·r, r̂·r}.
+template <class Space>
+SumN<2> bicgstab_full_step(double alpha, const Vector<Space>& ph, double omega,
+                           const Vector<Space>& sh, const Vector<Space>& s, const Vector<Space>& t,
+                           const Vector<Space>& rhat, const Vector<Space>& x,
+                           const Vector<Space>& r) {
+  return reduce_sum<Space, 2>(
+      "flapfsi::linalg::bicgstab_full_step", x.extent(0), KOKKOS_LAMBDA(const int i, SumN<2>& acc) {
+        x(i) += alpha * ph(i) + omega * sh(i);
+        const double ri = s(i) - omega * t(i);
+        r(i) = ri;
+        acc.v[0] += ri * ri;
+        acc.v[1] += rhat(i) * ri;
+      });
+}
+
+/// Base of the Krylov solvers: parameters, preconditioner, null-space handling.
+template <class Space = DefaultSpace>
+class KrylovSolver : public LinearSolver<Space> {
+ public:
+  KrylovSolver(SolverParams params, std::shared_ptr<Preconditioner<Space>> M)
+      : params_(std::move(params)), M_(std::move(M)) {
+    params_.validate();
+    if (!M_) M_ = std::make_shared<IdentityPreconditioner<Space>>();
+  }
+  const SolverParams& params() const override { return params_; }
+  const Preconditioner<Space>& preconditioner() const { return *M_; }
+
+  /// Checks sizes, handles the null space, sets up the preconditioner; returns
+  /// the (possibly projected) right-hand side to use.
+  Vector<Space> prepare(const LinearOperator<Space>& A, const Vector<Space>& b,
+                        const Vector<Space>& x, SolveResult& res) {
+    detail::check_sizes(this->name(), A.rows(), b.extent(0), x.extent(0));
+    res.solver = this->name();
+    res.preconditioner = M_->name();
+    project_ = params_.null_space == "constant" ||
+               (params_.null_space == "auto" && A.has_constant_null_space());
+    res.projected = project_;
+    Vector<Space> bw = b;
+    if (project_) {
+      const double bn = norm2<Space>(b);
+      const double s = sum<Space>(b);
+      const double n = static_cast<double>(b.extent(0));
+      const double fraction = bn > 0.0 ? std::abs(s) / std::sqrt(n) / bn : 0.0;
+      if (fraction > params_.null_space_tol) detail::throw_incompatible_rhs(fraction, params_.null_space_tol, s / n);
+      bw = Vector<Space>("flapfsi::linalg::b_projected", b.extent(0));
+      Kokkos::deep_copy(bw, b);
+      res.rhs_mean_removed = project_zero_mean<Space>(bw);
+      project_zero_mean<Space>(x);
+    }
+    res.rhs_norm = norm2<Space>(bw);
+    check_finite(res.rhs_norm, "||b||", 0);
+    M_->setup(A);
+    return bw;
+  }
+  double target(const SolveResult& res) const {
+    return std::max(params_.rtol * res.rhs_norm, params_.atol);
+  }
+  /// z = M⁻¹ r (projected when the null space is handled).
+  void precondition(const Vector<Space>& r, const Vector<Space>& z) const {
+    M_->apply(r, z);
+    if (project_ && !M_->is_identity()) project_zero_mean<Space>(z);
+  }
+  /// r = b − A x.
+  static void residual(const LinearOperator<Space>& A, const Vector<Space>& b,
+                       const Vector<Space>& x, const Vector<Space>& r) {
+    A.apply(x, r);
+    axpby<Space>(1.0, b, -1.0, r);
+  }
+  void record(SolveResult& res, double rnorm) const {
+    if (params_.record_history) res.history.push_back(rnorm);
+  }
+  void check_finite(double v, const char* what, int iteration) const {
+    FLAPFSI_CHECK(std::isfinite(v), NumericalError,
+                  "{}: {} is not finite ({}) at iteration {}; expected finite values. Check the "
+                  "matrix and right-hand side for NaN/Inf or use a more robust solver",
+                  this->name(), what, v, iteration);
+  }
+  /// Projects x, recomputes the true residual, fills the result.
+  void finish(const LinearOperator<Space>& A, const Vector<Space>& b, const Vector<Space>& x,
+              SolveResult& res) const {
+    if (project_) project_zero_mean<Space>(x);
+    Vector<Space> r("flapfsi::linalg::r_final", x.extent(0));
+    residual(A, b, x, r);
+    res.residual_norm = norm2<Space>(r);
+    check_finite(res.residual_norm, "the final residual", res.iterations);
+    res.relative_residual = res.rhs_norm > 0.0 ? res.residual_norm / res.rhs_norm : 0.0;
+    if (!res.converged) {
+      if (params_.throw_on_failure)
+        detail::throw_not_converged(this->name(), res.iterations, res.residual_norm, target(res));
+      log::warn("{}: not converged after {} iterations, ||r|| = {:.3e}, target {:.3e}", this->name(),
+                res.iterations, res.residual_norm, target(res));
+    }
+  }
+  /// |num| <= breakdown_tol * scale means breakdown.
+  void check_breakdown(double num, double scale, const char* what, int iteration,
+                       const char* advice) const {
+    check_finite(num, what, iteration);
+    FLAPFSI_CHECK(std::abs(num) > params_.breakdown_tol * scale, NumericalError,
+                  "{} breakdown at iteration {}: {} = {:.3e}, expected |{}| > {:.1e} x {:.3e}; {}",
+                  this->name(), iteration, what, num, what, params_.breakdown_tol, scale, advice);
+  }
+
+ protected:
+  SolverParams params_;
+  std::shared_ptr<Preconditioner<Space>> M_;
+  bool project_ = false;
+};
+
+template <class Space = DefaultSpace>
+class ConjugateGradient final : public KrylovSolver<Space> {
+ public:
+  using Base = KrylovSolver<Space>;
+  using Base::Base;
+  std::string name() const override { return "cg"; }
+
+  SolveResult solve(const LinearOperator<Space>& A, const Vector<Space>& b_in,
+                    const Vector<Space>& x) override {
+    SolveResult res;
+    const Vector<Space> b = this->prepare(A, b_in, x, res);
+    const size_t n = x.extent(0);
+    const double tgt = this->target(res);
+    Vector<Space> r("cg_r", n), p("cg_p", n), q("cg_q", n);
+    const bool identity = this->M_->is_identity();
+    Vector<Space> z = identity ? r : Vector<Space>("cg_z", n);
+    this->residual(A, b, x, r);
+    double rnorm = norm2<Space>(r);
+    res.initial_residual = rnorm;
+    this->record(res, rnorm);
+    if (rnorm <= tgt) res.converged = true;
+    if (!res.converged) {
+      this->precondition(r, z);
+      double rz = identity ? rnorm * rnorm : dot<Space>(r, z);
+      this->check_breakdown(rz, rnorm * rnorm, "r.z", 0, "the preconditioner must be SPD for cg");
+      Kokkos::deep_copy(p, z);
+      for (int it = 1; it <= this->params_.max_iterations; ++it) {
+        A.apply(p, q);
+        const double pq = dot<Space>(p, q);
+        this->check_finite(pq, "p.Ap", it);
+        FLAPFSI_CHECK(pq > 0.0, NumericalError,
+                      "cg breakdown at iteration {}: p.Ap = {:.3e}, expected > 0 for a symmetric "
+                      "positive definite operator; use bicgstab or gmres for this matrix",
+                      it, pq);
+        const double alpha = rz / pq;
+        rnorm = std::sqrt(cg_update<Space>(alpha, p, q, x, r));
+        res.iterations = it;
+        this->check_finite(rnorm, "||r||", it);
+        this->record(res, rnorm);
+        if (rnorm <= tgt) {
+          res.converged = true;
+          break;
+        }
+        this->precondition(r, z);
+        const double rz_new = identity ? rnorm * rnorm : dot<Space>(r, z);
+        this->check_breakdown(rz_new, rnorm * rnorm, "r.z", it,
+                              "the preconditioner must be SPD for cg");
+        axpby<Space>(1.0, z, rz_new / rz, p);
+        rz = rz_new;
+      }
+    }
+    this->finish(A, b, x, res);
+    return res;
+  }
+};
+
+template <class Space = DefaultSpace>
+class BiCGStab final : public KrylovSolver<Space> {
+ public:
+  using Base = KrylovSolver<Space>;
+  using Base::Base;
+  std::string name() const override { return "bicgstab"; }
+
+  SolveResult solve(const LinearOperator<Space>& A, const Vector<Space>& b_in,
+                    const Vector<Space>& x) override {
+    static constexpr const char* restart_advice =
+        "restart from the current x (warm start) or use gmres";
+    SolveResult res;
+    const Vector<Space> b = this->prepare(A, b_in, x, res);
+    const size_t n = x.extent(0);
+    const double tgt = this->target(res);
+    Vector<Space> r("bicgstab_r", n), rhat("bicgstab_rhat", n), p("bicgstab_p", n),
+        v("bicgstab_v", n), s("bicgstab_s", n), t("bicgstab_t", n);
+    const bool identity = this->M_->is_identity();
+    Vector<Space> ph = identity ? p : Vector<Space>("bicgstab_phat", n);
+    Vector<Space> sh = identity ? s : Vector<Space>("bicgstab_shat", n);
+    this->residual(A, b, x, r);
+    double rnorm = norm2<Space>(r);
+    res.initial_residual = rnorm;
+    this->record(res, rnorm);
+    if (rnorm <= tgt) res.converged = true;
+    Kokkos::deep_copy(rhat, r);
+    const double rhat_norm = rnorm;
+    double rho = rnorm * rnorm, alpha = 1.0, omega = 1.0, rho_old = 1.0;
+    for (int it = 1; !res.converged && it <= this->params_.max_iterations; ++it) {
+      this->check_breakdown(rho, rhat_norm * rnorm, "rho", it, restart_advice);
+      const double beta = (rho / rho_old) * (alpha / omega);
+      if (it == 1) {
+        Kokkos::deep_copy(p, r);
+      } else {
+        bicgstab_direction<Space>(r, beta, omega, v, p);
+      }
+      this->precondition(p, ph);
+      A.apply(ph, v);
+      const SumN<2> rv = dot_pair<Space>(v, rhat);  // {v.rhat, v.v}
+      this->check_breakdown(rv.v[0], rhat_norm * std::sqrt(rv.v[1]), "(rhat, v)", it,
+                            restart_advice);
+      alpha = rho / rv.v[0];
+      const double snorm = std::sqrt(bicgstab_half_step<Space>(r, alpha, v, s));
+      this->check_finite(snorm, "||s||", it);
+      res.iterations = it;
+      if (snorm <= tgt) {
+        axpby<Space>(alpha, ph, 1.0, x);
+        rnorm = snorm;
+        this->record(res, rnorm);
+        res.converged = true;
+        break;
+      }
+      this->precondition(s, sh);
+      A.apply(sh, t);
+      const SumN<2> ts = dot_pair<Space>(t, s);  // {t.s, t.t}
+      this->check_breakdown(ts.v[0], std::sqrt(ts.v[1]) * snorm, "omega", it, restart_advice);
+      omega = ts.v[0] / ts.v[1];
+      const SumN<2> rr = bicgstab_full_step<Space>(alpha, ph, omega, sh, s, t, rhat, x, r);
+      rnorm = std::sqrt(rr.v[0]);
+      this->check_finite(rnorm, "||r||", it);
+      this->record(res, rnorm);
+      rho_old = rho;
+      rho = rr.v[1];
+      if (rnorm <= tgt) res.converged = true;
+    }
+    this->finish(A, b, x, res);
+    return res;
+  }
+};
+
+template <class Space = DefaultSpace>
+class Gmres final : public KrylovSolver<Space> {
+ public:
+  using Base = KrylovSolver<Space>;
+  using Base::Base;
+  std::string name() const override { return "gmres"; }
+
+  SolveResult solve(const LinearOperator<Space>& A, const Vector<Space>& b_in,
+                    const Vector<Space>& x) override {
+    SolveResult res;
+    const Vector<Space> b = this->prepare(A, b_in, x, res);
+    const size_t n = x.extent(0);
+    const double tgt = this->target(res);
+    const int m = this->params_.restart;
+    std::vector<Vector<Space>> V;
+    V.reserve(static_cast<size_t>(m) + 1);
+    for (int j = 0; j <= m; ++j) V.emplace_back("gmres_v", n);
+    Vector<Space> w("gmres_w", n), z("gmres_z", n);
+    std::vector<double> H(static_cast<size_t>((m + 1) * m), 0.0), cs(m), sn(m), g(m + 1), y(m);
+    auto h = [&](int i, int j) -> double& { return H[static_cast<size_t>(i + (m + 1) * j)]; };
+    int total = 0;
+    bool first = true;
+    while (true) {
+      this->residual(A, b, x, V[0]);
+      const double beta = norm2<Space>(V[0]);
+      this->check_finite(beta, "||r||", total);
+      if (first) {
+        res.initial_residual = beta;
+        this->record(res, beta);
+        first = false;
+      }
+      if (beta <= tgt) {
+        res.converged = true;
+        break;
+      }
+      if (total >= this->params_.max_iterations) break;
+      axpby<Space>(0.0, V[0], 1.0 / beta, V[0]);
+      std::fill(g.begin(), g.end(), 0.0);
+      g[0] = beta;
+      int k = 0;  // columns built in this cycle
+      bool stop = false;
+      for (int j = 0; j < m && total < this->params_.max_iterations; ++j) {
+        this->precondition(V[j], z);
+        A.apply(z, w);
+        for (int i = 0; i <= j; ++i) {
+          h(i, j) = dot<Space>(w, V[i]);
+          axpby<Space>(-h(i, j), V[i], 1.0, w);
+        }
+        const double hn = norm2<Space>(w);
+        this->check_finite(hn, "||w||", total + 1);
+        h(j + 1, j) = hn;
+        for (int i = 0; i < j; ++i) {  // previous rotations
+          const double a = h(i, j), c = h(i + 1, j);
+          h(i, j) = cs[i] * a + sn[i] * c;
+          h(i + 1, j) = -sn[i] * a + cs[i] * c;
+        }
+        const double a = h(j, j), c = h(j + 1, j);
+        const double rden = std::hypot(a, c);
+        this->check_breakdown(rden, std::abs(beta), "the Hessenberg column norm", total + 1,
+                              "the Krylov space is degenerate; check the operator");
+        cs[j] = a / rden;
+        sn[j] = c / rden;
+        h(j, j) = rden;
+        h(j + 1, j) = 0.0;
+        g[j + 1] = -sn[j] * g[j];
+        g[j] = cs[j] * g[j];
+        ++total;
+        k = j + 1;
+        const double est = std::abs(g[j + 1]);
+        this->record(res, est);
+        res.iterations = total;
+        if (est <= tgt || hn <= 1e-14 * beta) {  // converged or happy breakdown
+          stop = true;
+          break;
+        }
+        axpby<Space>(1.0 / hn, w, 0.0, V[j + 1]);
+      }
+      // y = H(0:k, 0:k)^-1 g; x += M^-1 (V y)
+      for (int i = k - 1; i >= 0; --i) {
+        double s = g[i];
+        for (int l = i + 1; l < k; ++l) s -= h(i, l) * y[l];
+        y[i] = s / h(i, i);
+      }
+      fill<Space>(w, 0.0);
+      for (int i = 0; i < k; ++i) axpby<Space>(y[i], V[i], 1.0, w);
+      this->precondition(w, z);
+      axpby<Space>(1.0, z, 1.0, x);
+      if (stop) {
+        // Confirm with the true residual (the loop recomputes it).
+        this->residual(A, b, x, w);
+        if (norm2<Space>(w) <= tgt) {
+          res.converged = true;
+          break;
+        }
+      }
+      if (total >= this->params_.max_iterations) break;
+    }
+    this->finish(A, b, x, res);
+    return res;
+  }
+};
+
+}  // namespace flapfsi::linalg

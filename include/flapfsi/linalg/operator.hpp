@@ -1,0 +1,62 @@
+// The linear-operator interface every solver works on, and the host-side CSR
+// form (for direct solvers, assembly and tests).
+#pragma once
+
+#include "flapfsi/core/types.hpp"
+#include "flapfsi/linalg/vector.hpp"
+
+#include <string>
+#include <vector>
+
+namespace flapfsi::linalg {
+
+/// One entry (row, col, value) of a sparse matrix given on the host.
+struct Triplet {
+  Index row = 0;
+  Index col = 0;
+  double value = 0.0;
+};
+
+/// Compressed sparse rows on the host: sorted column indices, no duplicates.
+struct HostCsr {
+  Index rows = 0;
+  Index cols = 0;
+  std::vector<int> rowptr;  ///< rows + 1 offsets
+  std::vector<int> colind;
+  std::vector<double> values;
+
+  Index nnz() const { return static_cast<Index>(values.size()); }
+  /// y = A x on the host (reference and tests).
+  std::vector<double> multiply(const std::vector<double>& x) const;
+};
+
+/// Assembles triplets (duplicates are summed, explicit zeros kept) into CSR.
+/// Throws DimensionError for indices outside rows x cols.
+HostCsr csr_from_triplets(Index rows, Index cols, const std::vector<Triplet>& triplets);
+
+/// The matrix with row and column k removed (pins unknown k of a singular
+/// system to zero).
+HostCsr remove_row_and_column(const HostCsr& A, Index k);
+
+/// y = A x for Views in `Space`. Square operators only.
+template <class Space = DefaultSpace>
+class LinearOperator {
+ public:
+  using execution_space = Space;
+  using vector_type = Vector<Space>;
+
+  virtual ~LinearOperator() = default;
+  virtual Index rows() const = 0;
+  /// y = A x (y and x must not alias).
+  virtual void apply(const vector_type& x, const vector_type& y) const = 0;
+  /// The main diagonal (for Jacobi).
+  virtual void diagonal(const vector_type& d) const = 0;
+  /// The operator as host CSR (direct solvers); assembled on demand.
+  virtual HostCsr to_host_csr() const = 0;
+  /// True when the operator's null space is exactly the constant vector
+  /// (e.g. the all-Neumann Laplacian); solvers can then project.
+  virtual bool has_constant_null_space() const { return false; }
+  virtual std::string describe() const = 0;
+};
+
+}  // namespace flapfsi::linalg

@@ -1,0 +1,57 @@
+// Identity and Jacobi (inverse diagonal) preconditioners.
+#pragma once
+
+#include "flapfsi/core/error.hpp"
+#include "flapfsi/linalg/solver.hpp"
+
+#include <cmath>
+
+namespace flapfsi::linalg {
+
+template <class Space = DefaultSpace>
+class IdentityPreconditioner final : public Preconditioner<Space> {
+ public:
+  void setup(const LinearOperator<Space>&) override {}
+  void apply(const Vector<Space>& r, const Vector<Space>& z) const override {
+    if (z.data() != r.data()) Kokkos::deep_copy(z, r);
+  }
+  bool is_identity() const override { return true; }
+  std::string name() const override { return "none"; }
+};
+
+template <class Space = DefaultSpace>
+class JacobiPreconditioner final : public Preconditioner<Space> {
+ public:
+  void setup(const LinearOperator<Space>& A) override {
+    const Index n = A.rows();
+    Vector<Space> d("flapfsi::linalg::jacobi_diag", static_cast<size_t>(n));
+    A.diagonal(d);
+    int bad = -1;
+    Kokkos::parallel_reduce(
+        "flapfsi::linalg::jacobi_invert", Kokkos::RangePolicy<Space>(0, n),
+        KOKKOS_LAMBDA(const int i, int& last_bad) {
+          const double v = d(i);
+          if (v == 0.0 || !(v == v) || v - v != 0.0) {
+            if (i > last_bad) last_bad = i;
+            d(i) = 1.0;
+          } else {
+            d(i) = 1.0 / v;
+          }
+        },
+        Kokkos::Max<int>(bad));
+    FLAPFSI_CHECK(bad < 0, NumericalError,
+                  "Jacobi preconditioner: expected a non-zero finite diagonal, row {} has a zero "
+                  "or non-finite diagonal entry; use preconditioner \"none\" or fix the matrix",
+                  bad);
+    inv_diag_ = d;
+  }
+  void apply(const Vector<Space>& r, const Vector<Space>& z) const override {
+    multiply<Space>(inv_diag_, r, z);
+  }
+  std::string name() const override { return "jacobi"; }
+
+ private:
+  Vector<Space> inv_diag_;
+};
+
+}  // namespace flapfsi::linalg

@@ -1,0 +1,111 @@
+// Solver parameters, results and the two interfaces every solver and
+// preconditioner implements.
+#pragma once
+
+#include "flapfsi/linalg/operator.hpp"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace flapfsi::linalg {
+
+/// Builder-style solver parameters:
+///   SolverParams{}.with_type("bicgstab").with_preconditioner("jacobi").with_rtol(1e-8)
+/// Names are checked by validate() (and by make_solver), which lists the
+/// valid ones.
+struct SolverParams {
+  std::string type = "bicgstab";       ///< cg, bicgstab, gmres, umfpack, cholmod
+  std::string preconditioner = "none"; ///< none, jacobi, multigrid
+  double rtol = 1e-8;                  ///< stop when ||b − A x|| <= max(rtol ||b||, atol)
+  double atol = 0.0;
+  int max_iterations = 1000;           ///< iterations (GMRES: inner steps in all)
+  int restart = 30;                    ///< GMRES(m) restart length m
+  /// Constant null space: "auto" (project when the operator says it has one,
+  /// e.g. the all-Neumann stencil), "constant" (always), "none" (never).
+  std::string null_space = "auto";
+  /// A right-hand side whose mean component |Σb|/√n exceeds this fraction of
+  /// ||b|| is incompatible with the constant null space (NumericalError).
+  double null_space_tol = 1e-8;
+  /// |rho|, |(r̂, v)| or |omega| relative to the norms involved below this is
+  /// a breakdown (NumericalError).
+  double breakdown_tol = 1e-18;
+  bool record_history = true;
+  bool throw_on_failure = false;  ///< NumericalError instead of converged = false
+  // Geometric multigrid (preconditioner = "multigrid", stencil operators only).
+  int mg_max_levels = 0;          ///< 0: coarsen while every extent is even and > 2
+  int mg_pre_sweeps = 2;          ///< red-black Gauss–Seidel sweeps before / after
+  int mg_post_sweeps = 2;
+  int mg_coarse_sweeps = 40;      ///< sweeps on the coarsest level
+
+  SolverParams& with_type(std::string v) { type = std::move(v); return *this; }
+  SolverParams& with_preconditioner(std::string v) { preconditioner = std::move(v); return *this; }
+  SolverParams& with_rtol(double v) { rtol = v; return *this; }
+  SolverParams& with_atol(double v) { atol = v; return *this; }
+  SolverParams& with_max_iterations(int v) { max_iterations = v; return *this; }
+  SolverParams& with_restart(int v) { restart = v; return *this; }
+  SolverParams& with_null_space(std::string v) { null_space = std::move(v); return *this; }
+  SolverParams& with_null_space_tol(double v) { null_space_tol = v; return *this; }
+  SolverParams& with_breakdown_tol(double v) { breakdown_tol = v; return *this; }
+  SolverParams& with_record_history(bool v) { record_history = v; return *this; }
+  SolverParams& with_throw_on_failure(bool v) { throw_on_failure = v; return *this; }
+  SolverParams& with_mg_max_levels(int v) { mg_max_levels = v; return *this; }
+  SolverParams& with_mg_sweeps(int pre, int post) { mg_pre_sweeps = pre; mg_post_sweeps = post; return *this; }
+  SolverParams& with_mg_coarse_sweeps(int v) { mg_coarse_sweeps = v; return *this; }
+
+  /// Throws ConfigError naming the bad field and the valid values.
+  void validate() const;
+  bool is_direct() const { return type == "umfpack" || type == "cholmod"; }
+};
+
+const std::vector<std::string>& solver_types();
+const std::vector<std::string>& preconditioner_types();
+const std::vector<std::string>& null_space_modes();
+
+struct SolveResult {
+  std::string solver;
+  std::string preconditioner;
+  bool converged = false;
+  int iterations = 0;
+  double rhs_norm = 0.0;           ///< ||b|| (after projection, if any)
+  double initial_residual = 0.0;   ///< ||b − A x0||
+  double residual_norm = 0.0;      ///< true ||b − A x|| of the returned x
+  double relative_residual = 0.0;  ///< residual_norm / ||b|| (0 when b = 0)
+  bool projected = false;          ///< constant null space projected out
+  double rhs_mean_removed = 0.0;   ///< mean of b that was projected out
+  std::vector<double> history;     ///< residual norm at the start and after each iteration
+};
+
+/// z = M⁻¹ r.
+template <class Space = DefaultSpace>
+class Preconditioner {
+ public:
+  virtual ~Preconditioner() = default;
+  /// Builds what apply() needs from the operator (called by the solver).
+  virtual void setup(const LinearOperator<Space>& A) = 0;
+  virtual void apply(const Vector<Space>& r, const Vector<Space>& z) const = 0;
+  virtual bool is_identity() const { return false; }
+  virtual std::string name() const = 0;
+};
+
+/// Solves A x = b; x holds the initial guess on entry (warm start) and the
+/// solution on return.
+template <class Space = DefaultSpace>
+class LinearSolver {
+ public:
+  virtual ~LinearSolver() = default;
+  virtual SolveResult solve(const LinearOperator<Space>& A, const Vector<Space>& b,
+                            const Vector<Space>& x) = 0;
+  virtual std::string name() const = 0;
+  virtual const SolverParams& params() const = 0;
+};
+
+/// Shared error texts (lib/linalg/params.cpp).
+namespace detail {
+[[noreturn]] void throw_incompatible_rhs(double mean_fraction, double tol, double mean);
+[[noreturn]] void throw_not_converged(const std::string& solver, int iterations, double residual,
+                                      double target);
+void check_sizes(const std::string& solver, Index rows, size_t b, size_t x);
+}  // namespace detail
+
+}  // namespace flapfsi::linalg

@@ -1,0 +1,133 @@
+// UMFPACK / CHOLMOD behind direct_solve_host. CSR arrays of A are the CSC
+// arrays of Aᵀ, so UMFPACK solves with UMFPACK_At; CHOLMOD gets them with
+// stype = 1 (upper triangle used), which for a symmetric A is A itself.
+#include "flapfsi/linalg/direct.hpp"
+
+#include <cholmod.h>
+#include <umfpack.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace flapfsi::linalg {
+namespace {
+
+void check_square(const HostCsr& A, size_t nb) {
+  FLAPFSI_CHECK(A.rows == A.cols && static_cast<size_t>(A.rows) == nb, DimensionError,
+                "direct solve: expected a square matrix and a right-hand side of matching size, "
+                "got {} x {} and {}",
+                A.rows, A.cols, nb);
+}
+
+std::vector<double> umfpack(const HostCsr& A, const std::vector<double>& b) {
+  const int n = static_cast<int>(A.rows);
+  void *symbolic = nullptr, *numeric = nullptr;
+  int status = umfpack_di_symbolic(n, n, A.rowptr.data(), A.colind.data(), A.values.data(),
+                                   &symbolic, nullptr, nullptr);
+  FLAPFSI_CHECK(status == UMFPACK_OK, NumericalError,
+                "UMFPACK symbolic analysis failed (status {}) on a {} x {} matrix with {} nonzeros",
+                status, n, n, A.nnz());
+  double info[UMFPACK_INFO];
+  status = umfpack_di_numeric(A.rowptr.data(), A.colind.data(), A.values.data(), symbolic,
+                              &numeric, nullptr, info);
+  umfpack_di_free_symbolic(&symbolic);
+  // UMFPACK flags only exactly zero pivots; a numerically singular matrix (the
+  // all-Neumann Laplacian) shows up as a reciprocal condition estimate near eps.
+  const double rcond = info[UMFPACK_RCOND];
+  if (status == UMFPACK_OK && !(rcond > 1e-13)) {
+    umfpack_di_free_numeric(&numeric);
+    FLAPFSI_THROW(NumericalError,
+                  "UMFPACK: the matrix is numerically singular (reciprocal pivot ratio {:.2e}, "
+                  "expected > 1e-13). A singular system with a constant null space needs "
+                  "null_space = \"constant\"",
+                  rcond);
+  }
+  if (status != UMFPACK_OK) {
+    umfpack_di_free_numeric(&numeric);
+    FLAPFSI_THROW(NumericalError,
+                  "UMFPACK factorisation failed (status {}{}); expected a non-singular matrix. A "
+                  "singular system with a constant null space needs null_space = \"constant\"",
+                  status, status == UMFPACK_WARNING_singular_matrix ? ": the matrix is singular" : "");
+  }
+  std::vector<double> x(static_cast<size_t>(n), 0.0);
+  status = umfpack_di_solve(UMFPACK_At, A.rowptr.data(), A.colind.data(), A.values.data(),
+                            x.data(), b.data(), numeric, nullptr, nullptr);
+  umfpack_di_free_numeric(&numeric);
+  FLAPFSI_CHECK(status == UMFPACK_OK, NumericalError, "UMFPACK solve failed (status {})", status);
+  return x;
+}
+
+std::vector<double> cholmod(const HostCsr& A, const std::vector<double>& b) {
+  const size_t n = static_cast<size_t>(A.rows);
+  cholmod_common common;
+  cholmod_start(&common);
+  common.print = 0;
+  cholmod_sparse* As = cholmod_allocate_sparse(n, n, A.values.size(), 1, 1, 1, CHOLMOD_REAL, &common);
+  std::copy(A.rowptr.begin(), A.rowptr.end(), static_cast<int*>(As->p));
+  std::copy(A.colind.begin(), A.colind.end(), static_cast<int*>(As->i));
+  std::copy(A.values.begin(), A.values.end(), static_cast<double*>(As->x));
+  cholmod_dense* bd = cholmod_allocate_dense(n, 1, n, CHOLMOD_REAL, &common);
+  std::copy(b.begin(), b.end(), static_cast<double*>(bd->x));
+  cholmod_factor* L = cholmod_analyze(As, &common);
+  const int ok = L != nullptr && cholmod_factorize(As, L, &common) == 1;
+  int status = common.status;
+  // A numerically singular matrix (tiny positive pivot) passes the factorisation.
+  const double rcond = ok && status == CHOLMOD_OK ? cholmod_rcond(L, &common) : 0.0;
+  if (ok && status == CHOLMOD_OK && !(rcond > 1e-13)) status = CHOLMOD_NOT_POSDEF;
+  std::vector<double> x;
+  cholmod_dense* xd = nullptr;
+  if (ok && status == CHOLMOD_OK) xd = cholmod_solve(CHOLMOD_A, L, bd, &common);
+  if (xd != nullptr) {
+    const double* xp = static_cast<const double*>(xd->x);
+    x.assign(xp, xp + n);
+  }
+  cholmod_free_dense(&xd, &common);
+  cholmod_free_dense(&bd, &common);
+  cholmod_free_factor(&L, &common);
+  cholmod_free_sparse(&As, &common);
+  cholmod_finish(&common);
+  FLAPFSI_CHECK(!x.empty(), NumericalError,
+                "CHOLMOD failed (status {}{}); expected a symmetric positive definite matrix. Use "
+                "umfpack for non-symmetric or indefinite systems, null_space = \"constant\" for "
+                "the all-Neumann Laplacian",
+                status, status == CHOLMOD_NOT_POSDEF ? ": not positive definite" : "");
+  return x;
+}
+
+}  // namespace
+
+std::vector<double> direct_solve_host(const HostCsr& A, const std::vector<double>& b,
+                                      DirectMethod method) {
+  check_square(A, b.size());
+  return method == DirectMethod::cholmod ? cholmod(A, b) : umfpack(A, b);
+}
+
+std::vector<double> direct_solve_host_singular(const HostCsr& A, const std::vector<double>& b,
+                                               DirectMethod method, double null_space_tol,
+                                               double* rhs_mean) {
+  check_square(A, b.size());
+  const double n = static_cast<double>(b.size());
+  double s = 0.0, bb = 0.0;
+  for (double v : b) {
+    s += v;
+    bb += v * v;
+  }
+  const double bn = std::sqrt(bb);
+  const double fraction = bn > 0.0 ? std::abs(s) / std::sqrt(n) / bn : 0.0;
+  if (fraction > null_space_tol) detail::throw_incompatible_rhs(fraction, null_space_tol, s / n);
+  const double mean = s / n;
+  if (rhs_mean) *rhs_mean = mean;
+  // Pin unknown 0: drop its row and column, solve the rest with x0 = 0.
+  const HostCsr B = remove_row_and_column(A, 0);
+  std::vector<double> bp(b.size() - 1);
+  for (size_t i = 0; i + 1 < b.size(); ++i) bp[i] = b[i + 1] - mean;
+  const std::vector<double> xp = direct_solve_host(B, bp, method);
+  std::vector<double> x(b.size(), 0.0);
+  for (size_t i = 0; i < xp.size(); ++i) x[i + 1] = xp[i];
+  double xs = 0.0;
+  for (double v : x) xs += v;
+  for (double& v : x) v -= xs / n;
+  return x;
+}
+
+}  // namespace flapfsi::linalg

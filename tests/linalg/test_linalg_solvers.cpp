@@ -1,0 +1,269 @@
+// Krylov solvers against SuiteSparse direct solutions; singular Neumann
+// problems; breakdown; Serial vs OpenMP; the factory.
+#include "catch.hpp"
+
+#include "linalg_test_util.hpp"
+
+#include "flapfsi/core/log.hpp"
+
+#include <memory>
+#include <string>
+
+using namespace linalg_test;
+using Space = flapfsi::linalg::DefaultSpace;
+
+namespace {
+
+struct Run {
+  SolveResult result;
+  std::vector<double> x;
+};
+
+template <class S = Space>
+Run run(const LinearOperator<S>& A, const std::vector<double>& b, SolverParams p,
+        const std::vector<double>* x0 = nullptr) {
+  auto solver = make_solver<S>(p);
+  auto bv = to_view<S>(b);
+  auto xv = to_view<S>(x0 ? *x0 : std::vector<double>(b.size(), 0.0));
+  Run r;
+  r.result = solver->solve(A, bv, xv);
+  r.x = to_host(xv);
+  return r;
+}
+
+void report(const std::string& problem, const std::string& what, const Run& r, double err) {
+  flapfsi::log::info("{:28s} {:22s} iterations {:4d}  rel.residual {:.2e}  rel.error vs direct {:.2e}",
+                     problem, what, r.result.iterations, r.result.relative_residual, err);
+}
+
+// Every Krylov solver in `types` with every preconditioner in `precs` agrees
+// with `direct` to 1e-8 relative.
+void agree_with(const std::string& problem, const LinearOperator<Space>& A,
+                const std::vector<double>& b, const std::vector<double>& direct,
+                const std::vector<std::string>& types, const std::vector<std::string>& precs) {
+  for (const auto& t : types)
+    for (const auto& pc : precs) {
+      const Run r = run(A, b, SolverParams{}.with_type(t).with_preconditioner(pc).with_rtol(1e-12)
+                                  .with_max_iterations(3000).with_restart(40));
+      const double err = rel_diff(r.x, direct);
+      report(problem, t + "+" + pc, r, err);
+      INFO(problem << " " << t << "+" << pc);
+      CHECK(r.result.converged);
+      CHECK(err < 1e-8);
+      CHECK(r.result.relative_residual < 1e-11);
+      REQUIRE(r.result.history.size() == static_cast<size_t>(r.result.iterations) + 1);
+      CHECK(r.result.history.front() == Approx(r.result.initial_residual));
+    }
+}
+
+}  // namespace
+
+TEST_CASE("Krylov solvers agree with CHOLMOD and UMFPACK on Dirichlet and mixed Poisson problems") {
+  struct Case {
+    std::string name;
+    StencilGrid grid;
+  };
+  std::vector<Case> cases;
+  cases.push_back({"2D Dirichlet 32^2", StencilGrid::cube(32, 2, Boundary::dirichlet)});
+  cases.push_back({"3D Dirichlet 16^3", StencilGrid::cube(16, 3, Boundary::dirichlet)});
+  StencilGrid mixed2 = StencilGrid::cube(32, 2, Boundary::neumann);
+  mixed2.with_boundary(Face::x_lo, Boundary::dirichlet);
+  cases.push_back({"2D mixed (x_lo D) 32^2", mixed2});
+  StencilGrid mixed3 = StencilGrid::cube(16, 3, Boundary::neumann);
+  mixed3.with_boundary(Face::z_hi, Boundary::dirichlet).with_boundary(Face::x_lo, Boundary::dirichlet);
+  cases.push_back({"3D mixed (z_hi, x_lo D) 16^3", mixed3});
+  for (const Case& c : cases) {
+    const StencilOperator<Space> A(c.grid);
+    const std::vector<double> b = make_rhs(c.grid.size());
+    const Run chol = run(A, b, SolverParams{}.with_type("cholmod"));
+    const Run lu = run(A, b, SolverParams{}.with_type("umfpack"));
+    CHECK(rel_diff(lu.x, chol.x) < 1e-12);
+    agree_with(c.name, A, b, chol.x, {"cg", "bicgstab", "gmres"}, {"none", "jacobi", "multigrid"});
+  }
+}
+
+TEST_CASE("BiCGStab and GMRES agree with UMFPACK on upwinded convection-diffusion (CSR)") {
+  const CsrMatrix<Space> A(convection_diffusion(30, 40.0, -25.0));
+  const std::vector<double> b = make_rhs(A.rows());
+  const Run lu = run(A, b, SolverParams{}.with_type("umfpack"));
+  agree_with("convection-diffusion 30^2", A, b, lu.x, {"bicgstab", "gmres"}, {"none", "jacobi"});
+  // CHOLMOD refuses nothing here (it reads one triangle), so it is not a reference; multigrid
+  // needs the stencil operator:
+  CHECK_THROWS_AS(run(A, b, SolverParams{}.with_preconditioner("multigrid")), ConfigError);
+}
+
+TEST_CASE("singular all-Neumann problems converge to the zero-mean solution") {
+  for (int dim : {2, 3}) {
+    const StencilGrid g = StencilGrid::cube(dim == 3 ? 16 : 32, dim, Boundary::neumann);
+    const StencilOperator<Space> A(g);
+    const std::vector<double> b = zero_mean(make_rhs(g.size()));
+    // reference: the system pinned at node 0, projected to zero mean
+    const HostCsr pinned = remove_row_and_column(A.to_host_csr(), 0);
+    const std::vector<double> xp =
+        direct_solve_host(pinned, std::vector<double>(b.begin() + 1, b.end()), DirectMethod::cholmod);
+    std::vector<double> ref(b.size(), 0.0);
+    std::copy(xp.begin(), xp.end(), ref.begin() + 1);
+    ref = zero_mean(ref);
+    const Run chol = run(A, b, SolverParams{}.with_type("cholmod"));
+    CHECK(rel_diff(chol.x, ref) < 1e-12);
+    agree_with(dim == 3 ? "3D Neumann 16^3" : "2D Neumann 32^2", A, b, ref,
+               {"cg", "bicgstab", "gmres"}, {"none", "jacobi", "multigrid"});
+    // a warm start with a constant offset still gives the zero-mean solution
+    std::vector<double> x0(b.size(), 3.0);
+    const Run warm = run(A, b, SolverParams{}.with_preconditioner("jacobi").with_rtol(1e-12), &x0);
+    CHECK(rel_diff(warm.x, ref) < 1e-8);
+    // a tiny mean (round-off level) is projected out and reported
+    std::vector<double> b2 = b;
+    for (double& v : b2) v += 1e-12;
+    const Run proj = run(A, b2, SolverParams{}.with_rtol(1e-12));
+    CHECK(proj.result.projected);
+    CHECK(proj.result.rhs_mean_removed == Approx(1e-12).epsilon(1e-3));
+    CHECK(rel_diff(proj.x, ref) < 1e-8);
+  }
+}
+
+TEST_CASE("an incompatible right-hand side of the singular problem is reported") {
+  const StencilGrid g = StencilGrid::cube(16, 3, Boundary::neumann);
+  const StencilOperator<Space> A(g);
+  const std::vector<double> b = make_rhs(g.size());  // mean 0.2-ish: incompatible
+  for (const char* type : {"cg", "bicgstab", "gmres", "cholmod", "umfpack"}) {
+    INFO(type);
+    try {
+      run(A, b, SolverParams{}.with_type(type));
+      FAIL("no error for an incompatible right-hand side");
+    } catch (const NumericalError& e) {
+      CHECK_THAT(e.message(), Catch::Contains("incompatible right-hand side"));
+      CHECK_THAT(e.message(), Catch::Contains("sum to zero"));
+    }
+  }
+  // with null_space = "none" the Krylov solver does not check (and cannot converge)
+  const Run none = run(A, b, SolverParams{}.with_null_space("none").with_max_iterations(50));
+  CHECK_FALSE(none.result.converged);
+}
+
+TEST_CASE("convergence controls: tolerances, iteration cap, warm start, history") {
+  const StencilOperator<Space> A(StencilGrid::cube(16, 3, Boundary::dirichlet));
+  const std::vector<double> b = make_rhs(A.rows());
+  const Run loose = run(A, b, SolverParams{}.with_rtol(1e-4));
+  const Run tight = run(A, b, SolverParams{}.with_rtol(1e-10));
+  CHECK(loose.result.converged);
+  CHECK(loose.result.relative_residual <= 1e-4);
+  CHECK(tight.result.iterations > loose.result.iterations);
+  // absolute tolerance
+  const Run abs = run(A, b, SolverParams{}.with_rtol(0.0).with_atol(1e-3 * loose.result.rhs_norm));
+  CHECK(abs.result.residual_norm <= 1e-3 * loose.result.rhs_norm);
+  // cap
+  const Run capped = run(A, b, SolverParams{}.with_max_iterations(3));
+  CHECK_FALSE(capped.result.converged);
+  CHECK(capped.result.iterations == 3);
+  CHECK_THROWS_AS(run(A, b, SolverParams{}.with_max_iterations(3).with_throw_on_failure(true)),
+                  NumericalError);
+  // warm start from the loose solution needs fewer iterations than from zero
+  const Run warm = run(A, b, SolverParams{}.with_rtol(1e-10), &loose.x);
+  CHECK(warm.result.converged);
+  CHECK(warm.result.iterations < tight.result.iterations);
+  // warm start from the solution: no iterations
+  const Run done = run(A, b, SolverParams{}.with_rtol(1e-8), &tight.x);
+  CHECK(done.result.iterations == 0);
+  // b = 0: x = 0
+  const Run zero = run(A, std::vector<double>(b.size(), 0.0), SolverParams{});
+  CHECK(zero.result.converged);
+  CHECK(zero.result.iterations == 0);
+  // GMRES with a short restart still converges, with more iterations than without restart
+  const Run g5 = run(A, b, SolverParams{}.with_type("gmres").with_restart(5).with_rtol(1e-10));
+  const Run g60 = run(A, b, SolverParams{}.with_type("gmres").with_restart(60).with_rtol(1e-10));
+  CHECK(g5.result.converged);
+  CHECK(g5.result.iterations > g60.result.iterations);
+  flapfsi::log::info("3D Dirichlet 16^3 bicgstab: rtol 1e-4 {} it, 1e-10 {} it, warm {} it; "
+                     "gmres(5) {} it, gmres(60) {} it",
+                     loose.result.iterations, tight.result.iterations, warm.result.iterations,
+                     g5.result.iterations, g60.result.iterations);
+}
+
+TEST_CASE("breakdowns and non-finite input raise NumericalError, not NaN") {
+  // skew-symmetric: (r0, A r0) = 0, so BiCGStab's (rhat, v) and CG's p.Ap vanish at once
+  const CsrMatrix<Space> S(4, {{0, 1, 1.0}, {1, 0, -1.0}, {2, 3, 2.0}, {3, 2, -2.0}});
+  const std::vector<double> b{1.0, 0.5, -1.0, 2.0};
+  try {
+    run(S, b, SolverParams{}.with_type("bicgstab"));
+    FAIL("BiCGStab did not report the breakdown");
+  } catch (const NumericalError& e) {
+    CHECK_THAT(e.message(), Catch::Contains("breakdown"));
+  }
+  CHECK_THROWS_AS(run(S, b, SolverParams{}.with_type("cg")), NumericalError);
+  // GMRES has no such breakdown: it solves the system
+  const Run g = run(S, b, SolverParams{}.with_type("gmres").with_rtol(1e-12));
+  CHECK(g.result.converged);
+  const Run lu = run(S, b, SolverParams{}.with_type("umfpack"));
+  CHECK(rel_diff(g.x, lu.x) < 1e-10);
+  // NaN in the right-hand side
+  const StencilOperator<Space> A(StencilGrid::cube(8, 2, Boundary::dirichlet));
+  std::vector<double> bn = make_rhs(A.rows());
+  bn[5] = std::nan("");
+  for (const char* t : {"cg", "bicgstab", "gmres"}) {
+    INFO(t);
+    CHECK_THROWS_AS(run(A, bn, SolverParams{}.with_type(t).with_null_space("none")), NumericalError);
+  }
+  // zero diagonal: Jacobi refuses
+  CHECK_THROWS_AS(run(S, b, SolverParams{}.with_type("gmres").with_preconditioner("jacobi")),
+                  NumericalError);
+  // singular matrix: UMFPACK reports it
+  CHECK_THROWS_AS(run(StencilOperator<Space>(StencilGrid::cube(8, 2, Boundary::neumann)),
+                      zero_mean(make_rhs(64)), SolverParams{}.with_type("umfpack").with_null_space("none")),
+                  NumericalError);
+}
+
+#ifdef KOKKOS_ENABLE_SERIAL
+TEST_CASE("Serial and the default backend give the same iterations and solutions") {
+  StencilGrid g = StencilGrid::cube(16, 3, Boundary::neumann);
+  g.with_boundary(Face::x_lo, Boundary::dirichlet);
+  const std::vector<double> b = make_rhs(g.size());
+  const StencilOperator<Space> Ad(g);
+  const StencilOperator<Kokkos::Serial> As(g);
+  const CsrMatrix<Space> Cd(convection_diffusion(24, 30.0, 10.0));
+  const CsrMatrix<Kokkos::Serial> Cs(convection_diffusion(24, 30.0, 10.0));
+  const std::vector<double> bc = make_rhs(Cd.rows());
+  for (const char* t : {"cg", "bicgstab", "gmres"})
+    for (const char* pc : {"none", "jacobi", "multigrid"}) {
+      INFO(t << "+" << pc);
+      const SolverParams p = SolverParams{}.with_type(t).with_preconditioner(pc).with_rtol(1e-10);
+      const Run d = run<Space>(Ad, b, p);
+      const Run s = run<Kokkos::Serial>(As, b, p);
+      CHECK(d.result.iterations == s.result.iterations);
+      CHECK(rel_diff(d.x, s.x) < 1e-10);
+      if (std::string(t) != "cg" && std::string(pc) != "multigrid") {
+        const Run dc = run<Space>(Cd, bc, p);
+        const Run sc = run<Kokkos::Serial>(Cs, bc, p);
+        CHECK(dc.result.iterations == sc.result.iterations);
+        CHECK(rel_diff(dc.x, sc.x) < 1e-10);
+      }
+    }
+}
+#endif
+
+TEST_CASE("the factory builds every solver and rejects unknown names with the valid list") {
+  for (const auto& t : solver_types()) {
+    auto s = make_solver(SolverParams{}.with_type(t));
+    CHECK(s->name() == t);
+  }
+  try {
+    make_solver(SolverParams{}.with_type("bicgstabb"));
+    FAIL("unknown solver accepted");
+  } catch (const ConfigError& e) {
+    CHECK_THAT(e.message(), Catch::Contains("bicgstabb") && Catch::Contains("cg, bicgstab, gmres, umfpack, cholmod"));
+  }
+  try {
+    make_solver(SolverParams{}.with_preconditioner("ilu"));
+    FAIL("unknown preconditioner accepted");
+  } catch (const ConfigError& e) {
+    CHECK_THAT(e.message(), Catch::Contains("none, jacobi, multigrid"));
+  }
+  CHECK_THROWS_AS(make_solver(SolverParams{}.with_null_space("mean")), ConfigError);
+  CHECK_THROWS_AS(make_solver(SolverParams{}.with_type("cholmod").with_preconditioner("jacobi")),
+                  ConfigError);
+  CHECK_THROWS_AS(make_solver(SolverParams{}.with_rtol(-1.0)), ConfigError);
+  CHECK_THROWS_AS(make_solver(SolverParams{}.with_restart(0)), ConfigError);
+  // size mismatch
+  const StencilOperator<Space> A(StencilGrid::cube(4, 2, Boundary::dirichlet));
+  CHECK_THROWS_AS(run(A, std::vector<double>(15, 1.0), SolverParams{}), DimensionError);
+}

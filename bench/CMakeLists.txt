@@ -7,3 +7,5 @@ endfunction()
 
 flapfsi_add_benchmark(dynamics_bench)
 flapfsi_add_benchmark(quasi_steady_bench)
+flapfsi_add_benchmark(bench_gfd)
+flapfsi_add_benchmark(bench_solvers)

@@ -26,15 +26,29 @@ namespace flapfsi::linalg {
 template <class Space>
 void rbgs_half_sweep(const StencilCoeffs& c, const Vector<Space>& b, const Vector<Space>& x,
                      int color) {
-  Kokkos::parallel_for(
-      "flapfsi::linalg::rbgs", Policy3<Space>({0, 0, 0}, {c.nz, c.ny, c.nx}),
-      KOKKOS_LAMBDA(const int k, const int j, const int i) {
-        if (((i + j + k) & 1) != color) return;
-        double d, s;
-        detail::stencil_row(c, x, i, j, k, d, s);
-        const int id = i + c.nx * (j + c.ny * k);
-        x(id) = (b(id) + s) / d;
-      });
+  if constexpr (host_space_v<Space>) {
+    Kokkos::parallel_for(
+        "flapfsi::linalg::rbgs", Kokkos::RangePolicy<Space>(0, c.ny * c.nz),
+        KOKKOS_LAMBDA(const int line) {
+          const int j = line % c.ny, k = line / c.ny;
+          for (int i = (j + k + color) & 1; i < c.nx; i += 2) {
+            double d, s;
+            detail::stencil_row(c, x, i, j, k, d, s);
+            const int id = i + c.nx * (j + c.ny * k);
+            x(id) = (b(id) + s) / d;
+          }
+        });
+  } else {
+    Kokkos::parallel_for(
+        "flapfsi::linalg::rbgs", Kokkos::RangePolicy<Space>(0, c.nx * c.ny * c.nz),
+        KOKKOS_LAMBDA(const int id) {
+          const int i = id % c.nx, j = (id / c.nx) % c.ny, k = id / (c.nx * c.ny);
+          if (((i + j + k) & 1) != color) return;
+          double d, s;
+          detail::stencil_row(c, x, i, j, k, d, s);
+          x(id) = (b(id) + s) / d;
+        });
+  }
 }
 
 /// Coarse b = mean of the fine children of r.
@@ -123,8 +137,10 @@ class MultigridPreconditioner final : public Preconditioner<Space> {
       Level L;
       L.grid = g;
       L.c = stencil_coeffs(g);
-      L.b = Vector<Space>("mg_b", static_cast<size_t>(g.size()));
-      L.x = Vector<Space>("mg_x", static_cast<size_t>(g.size()));
+      if (!levels_.empty()) {  // level 0 works on the caller's r and z
+        L.b = Vector<Space>("mg_b", static_cast<size_t>(g.size()));
+        L.x = Vector<Space>("mg_x", static_cast<size_t>(g.size()));
+      }
       L.r = Vector<Space>("mg_r", static_cast<size_t>(g.size()));
       levels_.push_back(L);
       const bool even = g.nx % 2 == 0 && g.ny % 2 == 0 && (g.dim() == 2 || g.nz % 2 == 0);

@@ -92,31 +92,71 @@ KOKKOS_INLINE_FUNCTION double stencil_diag(const StencilCoeffs& c, int i, int j,
 template <class Space>
 using Policy3 = Kokkos::MDRangePolicy<Space, Kokkos::Rank<3>>;
 
+/// True where Space's memory is host-accessible: kernels then walk grid lines
+/// (contiguous, vectorisable inner loop); on a GPU one thread per cell.
+template <class Space>
+inline constexpr bool host_space_v =
+    Kokkos::SpaceAccessibility<Kokkos::HostSpace, typename Space::memory_space>::accessible;
+
+namespace detail {
+/// out = A x (residual = false) or out = b − A x (residual = true).
+template <class Space, bool residual>
+void stencil_kernel(const char* label, const StencilCoeffs& c, const Vector<Space>& b,
+                    const Vector<Space>& x, const Vector<Space>& out) {
+  if constexpr (host_space_v<Space>) {
+    Kokkos::parallel_for(
+        label, Kokkos::RangePolicy<Space>(0, c.ny * c.nz), KOKKOS_LAMBDA(const int line) {
+          const int j = line % c.ny, k = line / c.ny;
+          const int sy = c.nx, sz = c.nx * c.ny, base = sy * j + sz * k;
+          // neighbours across y and z are fixed along the line: weight 0 where absent
+          const double wjm = j > 0 ? c.cy : 0.0, wjp = j < c.ny - 1 ? c.cy : 0.0;
+          const double wkm = k > 0 ? c.cz : 0.0, wkp = k < c.nz - 1 ? c.cz : 0.0;
+          const int ojm = j > 0 ? -sy : 0, ojp = j < c.ny - 1 ? sy : 0;
+          const int okm = k > 0 ? -sz : 0, okp = k < c.nz - 1 ? sz : 0;
+          const double dline = c.shift + (j > 0 ? c.cy : c.face[2]) +
+                               (j < c.ny - 1 ? c.cy : c.face[3]) + (k > 0 ? c.cz : c.face[4]) +
+                               (k < c.nz - 1 ? c.cz : c.face[5]);
+          const double dint = dline + 2.0 * c.cx;
+          for (int i = 1; i < c.nx - 1; ++i) {
+            const int id = base + i;
+            const double ax = dint * x(id) - c.cx * (x(id - 1) + x(id + 1)) -
+                              (wjm * x(id + ojm) + wjp * x(id + ojp)) -
+                              (wkm * x(id + okm) + wkp * x(id + okp));
+            if constexpr (residual) out(id) = b(id) - ax; else out(id) = ax;
+          }
+          const int ends[2] = {0, c.nx - 1};
+          for (int e = 0; e < (c.nx > 1 ? 2 : 1); ++e) {
+            double d, s;
+            stencil_row(c, x, ends[e], j, k, d, s);
+            const int id = base + ends[e];
+            const double ax = d * x(id) - s;
+            if constexpr (residual) out(id) = b(id) - ax; else out(id) = ax;
+          }
+        });
+  } else {
+    Kokkos::parallel_for(
+        label, Kokkos::RangePolicy<Space>(0, c.nx * c.ny * c.nz), KOKKOS_LAMBDA(const int id) {
+          const int i = id % c.nx, j = (id / c.nx) % c.ny, k = id / (c.nx * c.ny);
+          double d, s;
+          stencil_row(c, x, i, j, k, d, s);
+          const double ax = d * x(id) - s;
+          if constexpr (residual) out(id) = b(id) - ax; else out(id) = ax;
+        });
+  }
+}
+}  // namespace detail
+
 /// y = A x for the stencil with coefficients c.
 template <class Space>
 void stencil_apply(const StencilCoeffs& c, const Vector<Space>& x, const Vector<Space>& y) {
-  Kokkos::parallel_for(
-      "flapfsi::linalg::stencil_apply", Policy3<Space>({0, 0, 0}, {c.nz, c.ny, c.nx}),
-      KOKKOS_LAMBDA(const int k, const int j, const int i) {
-        double d, s;
-        detail::stencil_row(c, x, i, j, k, d, s);
-        const int id = i + c.nx * (j + c.ny * k);
-        y(id) = d * x(id) - s;
-      });
+  detail::stencil_kernel<Space, false>("flapfsi::linalg::stencil_apply", c, x, x, y);
 }
 
 /// r = b − A x (one pass; used by multigrid).
 template <class Space>
 void stencil_residual(const StencilCoeffs& c, const Vector<Space>& b, const Vector<Space>& x,
                       const Vector<Space>& r) {
-  Kokkos::parallel_for(
-      "flapfsi::linalg::stencil_residual", Policy3<Space>({0, 0, 0}, {c.nz, c.ny, c.nx}),
-      KOKKOS_LAMBDA(const int k, const int j, const int i) {
-        double d, s;
-        detail::stencil_row(c, x, i, j, k, d, s);
-        const int id = i + c.nx * (j + c.ny * k);
-        r(id) = b(id) - (d * x(id) - s);
-      });
+  detail::stencil_kernel<Space, true>("flapfsi::linalg::stencil_residual", c, b, x, r);
 }
 
 template <class Space>

@@ -39,12 +39,12 @@ struct SumN {
 
 
 /// Deterministic reduction: sum over i of f(i, acc) (f may also update
-/// vectors at i). The range is cut into a fixed number of interleaved chunks
-/// (chunk c takes i = c, c + nc, c + 2 nc, ...: coalesced on a GPU, contiguous
-/// runs per thread on a CPU) that do not depend on the backend or thread
-/// count; the partial sums are added on the host in a fixed order. Serial,
-/// OpenMP with any thread count (and a GPU) therefore give bitwise the same
-/// sums, and a solver the same iteration count on every backend.
+/// vectors at i). The range is cut into a fixed number of chunks that does not
+/// depend on the thread count: contiguous blocks where the memory is
+/// host-accessible (streams well on a CPU), interleaved (chunk c takes c,
+/// c + nc, ...: coalesced) on a GPU. The partial sums are added on the host in
+/// a fixed order, so Serial and OpenMP with any thread count give bitwise the
+/// same sums, and a solver the same iteration count on either backend.
 template <class Space, int N, class F>
 SumN<N> reduce_sum(const char* label, size_t n, const F& f) {
   SumN<N> total;
@@ -53,12 +53,25 @@ SumN<N> reduce_sum(const char* label, size_t n, const F& f) {
   Kokkos::View<SumN<N>*, typename Space::memory_space> partial(
       Kokkos::view_alloc(Kokkos::WithoutInitializing, "flapfsi::linalg::partial_sums"), nc);
   const int n_i = static_cast<int>(n), nc_i = static_cast<int>(nc);
-  Kokkos::parallel_for(
-      label, Kokkos::RangePolicy<Space>(0, nc_i), KOKKOS_LAMBDA(const int c) {
-        SumN<N> acc;
-        for (int i = c; i < n_i; i += nc_i) f(i, acc);
-        partial(c) = acc;
-      });
+  constexpr bool host = Kokkos::SpaceAccessibility<Kokkos::HostSpace,
+                                                   typename Space::memory_space>::accessible;
+  if (host) {
+    const int len = static_cast<int>((n + nc - 1) / nc);
+    Kokkos::parallel_for(
+        label, Kokkos::RangePolicy<Space>(0, nc_i), KOKKOS_LAMBDA(const int c) {
+          SumN<N> acc;
+          const int end = c * len + len < n_i ? c * len + len : n_i;
+          for (int i = c * len; i < end; ++i) f(i, acc);
+          partial(c) = acc;
+        });
+  } else {
+    Kokkos::parallel_for(
+        label, Kokkos::RangePolicy<Space>(0, nc_i), KOKKOS_LAMBDA(const int c) {
+          SumN<N> acc;
+          for (int i = c; i < n_i; i += nc_i) f(i, acc);
+          partial(c) = acc;
+        });
+  }
   auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), partial);
   for (size_t c = 0; c < nc; ++c) total += h(c);
   return total;

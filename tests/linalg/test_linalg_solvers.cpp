@@ -6,6 +6,8 @@
 
 #include "flapfsi/core/log.hpp"
 
+#include <fmt/ranges.h>
+
 #include <memory>
 #include <string>
 
@@ -266,4 +268,29 @@ TEST_CASE("the factory builds every solver and rejects unknown names with the va
   // size mismatch
   const StencilOperator<Space> A(StencilGrid::cube(4, 2, Boundary::dirichlet));
   CHECK_THROWS_AS(run(A, std::vector<double>(15, 1.0), SolverParams{}), DimensionError);
+}
+
+TEST_CASE("multigrid-preconditioned iteration counts do not grow with refinement") {
+  for (int dim : {2, 3}) {
+    const std::vector<int> ns = dim == 2 ? std::vector<int>{32, 64, 128} : std::vector<int>{16, 32};
+    for (Boundary bc : {Boundary::dirichlet, Boundary::neumann}) {
+      std::vector<int> its_bicg, its_cg;
+      for (int n : ns) {
+        const StencilOperator<Space> A(StencilGrid::cube(n, dim, bc));
+        const std::vector<double> b = zero_mean(make_rhs(A.rows()));
+        its_bicg.push_back(run(A, b, SolverParams{}.with_preconditioner("multigrid")).result.iterations);
+        its_cg.push_back(
+            run(A, b, SolverParams{}.with_type("cg").with_preconditioner("multigrid")).result.iterations);
+      }
+      flapfsi::log::info("multigrid {}D {}: bicgstab iterations {}, cg iterations {} (n = {})", dim,
+                         bc == Boundary::dirichlet ? "Dirichlet" : "Neumann", fmt::join(its_bicg, "/"),
+                         fmt::join(its_cg, "/"), fmt::join(ns, "/"));
+      for (size_t i = 0; i < ns.size(); ++i) {
+        CHECK(its_bicg[i] <= 6);
+        CHECK(its_cg[i] <= 10);
+        CHECK(its_bicg[i] <= its_bicg.front() + 1);
+        CHECK(its_cg[i] <= its_cg.front() + 1);
+      }
+    }
+  }
 }

@@ -1,7 +1,7 @@
 // Krylov solvers on LinearOperator<Space>: preconditioned CG (SPD), BiCGStab
 // (van der Vorst 1992, right-preconditioned, as used for the pressure system of
-// the reference method) and restarted GMRES(m) (right-preconditioned, modified
-// Gram–Schmidt, Givens rotations).
+// the reference method) and restarted GMRES(m) (right-preconditioned,
+// classical Gram–Schmidt with reorthogonalisation, Givens rotations).
 //
 // Common behaviour: x is the initial guess (warm start); convergence when the
 // residual norm <= max(rtol ||b||, atol); the residual history starts with
@@ -17,6 +17,7 @@
 #include "flapfsi/linalg/preconditioner.hpp"
 #include "flapfsi/linalg/solver.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <utility>
@@ -77,6 +78,57 @@ SumN<2> bicgstab_full_step(double alpha, const Vector<Space>& ph, double omega,
         r(i) = ri;
         acc.v[0] += ri * ri;
         acc.v[1] += rhat(i) * ri;
+      });
+}
+
+/// GMRES Krylov basis: one column per basis vector (contiguous columns).
+template <class Space>
+using Basis = Kokkos::View<double**, Kokkos::LayoutLeft, typename Space::memory_space>;
+
+/// h[c] = V(:, c) · w for c < k in one pass over the k columns (deterministic
+/// chunks, like reduce_sum).
+template <class Space>
+void basis_dots(const Basis<Space>& V, int k, const Vector<Space>& w, std::vector<double>& h) {
+  const size_t n = w.extent(0);
+  const size_t nc = std::min<size_t>(std::max<size_t>((n + 255) / 256, 1), 8192);
+  Kokkos::View<double*, typename Space::memory_space> partial(
+      Kokkos::view_alloc(Kokkos::WithoutInitializing, "flapfsi::linalg::gmres_partial"),
+      nc * static_cast<size_t>(k));
+  const int n_i = static_cast<int>(n), nc_i = static_cast<int>(nc);
+  const int len = static_cast<int>((n + nc - 1) / nc);
+  const bool host = host_space_v<Space>;
+  Kokkos::parallel_for(
+      "flapfsi::linalg::gmres_dots", Kokkos::RangePolicy<Space>(0, nc_i), KOKKOS_LAMBDA(const int c) {
+        const int begin = host ? c * len : c;
+        const int end = host ? (c * len + len < n_i ? c * len + len : n_i) : n_i;
+        const int step = host ? 1 : nc_i;
+        for (int col = 0; col < k; ++col) {
+          double acc = 0.0;
+          for (int i = begin; i < end; i += step) acc += V(i, col) * w(i);
+          partial(c + nc_i * col) = acc;
+        }
+      });
+  auto hp = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), partial);
+  h.assign(static_cast<size_t>(k), 0.0);
+  for (int col = 0; col < k; ++col)
+    for (size_t c = 0; c < nc; ++c) h[col] += hp(c + nc * col);
+}
+
+/// w = keep * w − Σ_{c<k} a[c] V(:, c).
+template <class Space>
+void basis_update(const Basis<Space>& V, int k, const std::vector<double>& a, double keep,
+                  const Vector<Space>& w) {
+  Kokkos::View<double*, typename Space::memory_space> ad("flapfsi::linalg::gmres_coeffs",
+                                                         static_cast<size_t>(k));
+  auto ah = Kokkos::create_mirror_view(ad);
+  for (int c = 0; c < k; ++c) ah(c) = a[c];
+  Kokkos::deep_copy(ad, ah);
+  Kokkos::parallel_for(
+      "flapfsi::linalg::gmres_update", Kokkos::RangePolicy<Space>(0, w.extent(0)),
+      KOKKOS_LAMBDA(const int i) {
+        double s = keep * w(i);
+        for (int c = 0; c < k; ++c) s -= ad(c) * V(i, c);
+        w(i) = s;
       });
 }
 
@@ -313,17 +365,17 @@ class Gmres final : public KrylovSolver<Space> {
     const size_t n = x.extent(0);
     const double tgt = this->target(res);
     const int m = this->params_.restart;
-    std::vector<Vector<Space>> V;
-    V.reserve(static_cast<size_t>(m) + 1);
-    for (int j = 0; j <= m; ++j) V.emplace_back("gmres_v", n);
+    Basis<Space> V("gmres_basis", n, static_cast<size_t>(m) + 1);
+    auto col = [&V](int j) -> Vector<Space> { return Kokkos::subview(V, Kokkos::ALL(), j); };
     Vector<Space> w("gmres_w", n), z("gmres_z", n);
-    std::vector<double> H(static_cast<size_t>((m + 1) * m), 0.0), cs(m), sn(m), g(m + 1), y(m);
+    std::vector<double> H(static_cast<size_t>((m + 1) * m), 0.0), cs(m), sn(m), g(m + 1), y(m), hc;
     auto h = [&](int i, int j) -> double& { return H[static_cast<size_t>(i + (m + 1) * j)]; };
     int total = 0;
     bool first = true;
     while (true) {
-      this->residual(A, b, x, V[0]);
-      const double beta = norm2<Space>(V[0]);
+      const Vector<Space> v0 = col(0);
+      this->residual(A, b, x, v0);
+      const double beta = norm2<Space>(v0);
       this->check_finite(beta, "||r||", total);
       if (first) {
         res.initial_residual = beta;
@@ -335,17 +387,20 @@ class Gmres final : public KrylovSolver<Space> {
         break;
       }
       if (total >= this->params_.max_iterations) break;
-      axpby<Space>(0.0, V[0], 1.0 / beta, V[0]);
+      axpby<Space>(0.0, v0, 1.0 / beta, v0);
       std::fill(g.begin(), g.end(), 0.0);
       g[0] = beta;
       int k = 0;  // columns built in this cycle
       bool stop = false;
       for (int j = 0; j < m && total < this->params_.max_iterations; ++j) {
-        this->precondition(V[j], z);
+        this->precondition(col(j), z);
         A.apply(z, w);
-        for (int i = 0; i <= j; ++i) {
-          h(i, j) = dot<Space>(w, V[i]);
-          axpby<Space>(-h(i, j), V[i], 1.0, w);
+        // classical Gram–Schmidt, twice ("twice is enough"): 4 passes instead of 2(j+1)
+        for (int i = 0; i <= j; ++i) h(i, j) = 0.0;
+        for (int pass = 0; pass < 2; ++pass) {
+          basis_dots<Space>(V, j + 1, w, hc);
+          basis_update<Space>(V, j + 1, hc, 1.0, w);
+          for (int i = 0; i <= j; ++i) h(i, j) += hc[i];
         }
         const double hn = norm2<Space>(w);
         this->check_finite(hn, "||w||", total + 1);
@@ -374,7 +429,7 @@ class Gmres final : public KrylovSolver<Space> {
           stop = true;
           break;
         }
-        axpby<Space>(1.0 / hn, w, 0.0, V[j + 1]);
+        axpby<Space>(1.0 / hn, w, 0.0, col(j + 1));
       }
       // y = H(0:k, 0:k)^-1 g; x += M^-1 (V y)
       for (int i = k - 1; i >= 0; --i) {
@@ -382,8 +437,8 @@ class Gmres final : public KrylovSolver<Space> {
         for (int l = i + 1; l < k; ++l) s -= h(i, l) * y[l];
         y[i] = s / h(i, i);
       }
-      fill<Space>(w, 0.0);
-      for (int i = 0; i < k; ++i) axpby<Space>(y[i], V[i], 1.0, w);
+      for (int i = 0; i < k; ++i) y[i] = -y[i];
+      basis_update<Space>(V, k, y, 0.0, w);  // w = V y
       this->precondition(w, z);
       axpby<Space>(1.0, z, 1.0, x);
       if (stop) {

@@ -92,12 +92,6 @@ KOKKOS_INLINE_FUNCTION double stencil_diag(const StencilCoeffs& c, int i, int j,
 template <class Space>
 using Policy3 = Kokkos::MDRangePolicy<Space, Kokkos::Rank<3>>;
 
-/// True where Space's memory is host-accessible: kernels then walk grid lines
-/// (contiguous, vectorisable inner loop); on a GPU one thread per cell.
-template <class Space>
-inline constexpr bool host_space_v =
-    Kokkos::SpaceAccessibility<Kokkos::HostSpace, typename Space::memory_space>::accessible;
-
 namespace detail {
 /// out = A x (residual = false) or out = b − A x (residual = true).
 template <class Space, bool residual>

@@ -24,6 +24,12 @@ using DefaultSpace = Kokkos::DefaultExecutionSpace;
 template <class Space>
 using Vector = Kokkos::View<double*, typename Space::memory_space>;
 
+/// True where Space's memory is host-accessible: kernels then walk contiguous
+/// blocks or grid lines; on a GPU one thread per element (coalesced).
+template <class Space>
+inline constexpr bool host_space_v =
+    Kokkos::SpaceAccessibility<Kokkos::HostSpace, typename Space::memory_space>::accessible;
+
 /// Several sums in one reduction (used by the fused kernels and reduce_sum).
 template <int N>
 struct SumN {
@@ -53,9 +59,7 @@ SumN<N> reduce_sum(const char* label, size_t n, const F& f) {
   Kokkos::View<SumN<N>*, typename Space::memory_space> partial(
       Kokkos::view_alloc(Kokkos::WithoutInitializing, "flapfsi::linalg::partial_sums"), nc);
   const int n_i = static_cast<int>(n), nc_i = static_cast<int>(nc);
-  constexpr bool host = Kokkos::SpaceAccessibility<Kokkos::HostSpace,
-                                                   typename Space::memory_space>::accessible;
-  if (host) {
+  if (host_space_v<Space>) {
     const int len = static_cast<int>((n + nc - 1) / nc);
     Kokkos::parallel_for(
         label, Kokkos::RangePolicy<Space>(0, nc_i), KOKKOS_LAMBDA(const int c) {

@@ -1,0 +1,135 @@
+// flapfsi::grid: the hybrid Cartesian-meshless grid (DESIGN.md §2). A uniform Cartesian
+// background lattice over a box (2-D or 3-D), body-attached meshless node clouds generated in
+// layers along a part's surface normals, hole cutting and node classification. No PDEs here.
+#pragma once
+
+#include "flapfsi/core/transform.hpp"
+#include "flapfsi/core/types.hpp"
+#include "flapfsi/gfd/cartesian.hpp"
+#include "flapfsi/kinematics/surface_mesh.hpp"
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace flapfsi::grid {
+
+/// Uniform background lattice with nodes at lo + h*(i,j,k) covering [lo, hi]; the lattice keeps
+/// only origin, spacing and counts, so positions are computed, never stored.
+gfd::CartesianLattice make_background(const Vec3& lo, const Vec3& hi, double h, int dim);
+
+/// Lattice index (i,j,k) of the node nearest to x, clamped to the lattice.
+std::array<Index, 3> nearest_node(const gfd::CartesianLattice& lattice, const Vec3& x);
+
+/// Role of a node. Cartesian nodes store one of these per node (1 byte each).
+enum class NodeKind : std::uint8_t {
+  inactive = 0,         ///< inside a solid or deep inside a cloud (hole)
+  cartesian_interior,   ///< all 2*dim lattice neighbours are active Cartesian nodes
+  cartesian_interface,  ///< active, but some lattice neighbour is inactive: needs GFD
+  meshless_interior,    ///< cloud node off the surface (layers 1..L)
+  solid_surface,        ///< cloud node on the surface (layer 0)
+  far_field,            ///< Cartesian node on the box boundary
+};
+
+/// Bytes of per-node storage on the Cartesian lattice (the NodeKind flag).
+constexpr std::size_t bytes_per_cartesian_node = sizeof(NodeKind);
+
+struct CloudOptions {
+  int layers = 6;                 ///< layers off the surface (layer 0 = surface not counted)
+  double first_layer_m = 0.0;     ///< distance of layer 1 from the surface (> 0)
+  double outer_spacing_m = 0.0;   ///< spacing between layers L-1 and L (~ the Cartesian h)
+  void validate() const;
+};
+
+/// Meshless nodes attached to one part; points in the part frame P, pose X_WP.
+struct NodeCloud {
+  int part_id = 0;
+  kinematics::TriangleMesh mesh_P;  ///< closed surface in the part frame
+  RigidTransform X_WP;              ///< pose of the part in the world
+  std::vector<Vec3> points_P;       ///< node positions in the part frame
+  std::vector<Vec3> normals_P;      ///< outward unit normal of the generating vertex
+  std::vector<int> layer;           ///< 0 = surface, 1..layers
+  std::vector<double> layer_distance;  ///< planned distance of each layer from the surface
+
+  Index size() const { return static_cast<Index>(points_P.size()); }
+  double outer_distance() const { return layer_distance.back(); }
+  Vec3 position_W(Index i) const { return X_WP.transform_point(points_P[static_cast<std::size_t>(i)]); }
+  Vec3 normal_W(Index i) const { return X_WP.transform_vector(normals_P[static_cast<std::size_t>(i)]); }
+};
+
+/// Unit area-weighted vertex normals (rows) of a closed mesh.
+kinematics::MeshVertices vertex_normals(const kinematics::TriangleMesh& mesh);
+
+/// Layers: d_0 = 0, d_1 = first, d_k - d_{k-1} = first * r^(k-1) with r chosen so the last
+/// spacing equals outer_spacing. One node per vertex per layer at vertex + d_k * n_vertex.
+NodeCloud make_node_cloud(const kinematics::TriangleMesh& mesh_P, int part_id,
+                          const CloudOptions& options);
+
+/// True when x is inside the closed mesh (generalised winding number > 1/2).
+bool inside_closed_mesh(const kinematics::TriangleMesh& mesh, const Vec3& x);
+
+/// Unsigned distance from x to the mesh surface.
+double distance_to_mesh(const kinematics::TriangleMesh& mesh, const Vec3& x);
+
+struct ClassifyOptions {
+  /// A Cartesian node is cut when its distance to a part's surface is below
+  /// cloud.outer_distance() - margin_h * h (it lies deep inside the cloud).
+  double margin_h = 1.0;
+};
+
+struct Classification {
+  std::vector<NodeKind> cartesian;  ///< one byte per lattice node
+  Index inside_solid = 0;           ///< Cartesian nodes cut because inside a solid
+  Index inside_cloud = 0;           ///< cut because deep inside a cloud (not inside a solid)
+  Index count(NodeKind kind) const;
+  bool active(Index node) const { return cartesian[static_cast<std::size_t>(node)] != NodeKind::inactive; }
+};
+
+/// Hole cutting and classification of the lattice against the clouds at their current poses.
+Classification classify(const gfd::CartesianLattice& lattice, const std::vector<NodeCloud>& clouds,
+                        const ClassifyOptions& options = {});
+
+/// Cloud node kind: solid_surface for layer 0, meshless_interior otherwise.
+NodeKind cloud_node_kind(const NodeCloud& cloud, Index i);
+
+struct ActivityChange {
+  std::vector<Index> became_active;    ///< Cartesian nodes that need interpolated values
+  std::vector<Index> became_inactive;  ///< Cartesian nodes now in a hole
+};
+
+ActivityChange compare(const Classification& before, const Classification& after);
+
+/// Background lattice plus clouds; global node numbering: lattice nodes first, then the clouds'
+/// nodes in order.
+class HybridGrid {
+ public:
+  HybridGrid(gfd::CartesianLattice lattice, std::vector<NodeCloud> clouds, ClassifyOptions options = {});
+
+  const gfd::CartesianLattice& lattice() const { return lattice_; }
+  const std::vector<NodeCloud>& clouds() const { return clouds_; }
+  const Classification& classification() const { return state_; }
+  Index cloud_offset(std::size_t c) const;
+  Index total_nodes() const;
+  Vec3 position(Index global) const;
+
+  /// Moves one cloud (by index) and re-classifies; returns the changed Cartesian nodes.
+  ActivityChange set_pose(std::size_t cloud, const RigidTransform& X_WP);
+
+  /// The active nodes as one point set for gfd::NeighbourSearch: positions (world frame),
+  /// their global ids, and the local ids (into points) of the nodes that need GFD stencils:
+  /// Cartesian interface and meshless interior nodes, plus surface nodes when asked.
+  struct ActiveSet {
+    std::vector<Vec3> points;
+    std::vector<Index> global;
+    std::vector<Index> gfd_nodes;
+  };
+  ActiveSet active_set(bool include_surface) const;
+
+ private:
+  gfd::CartesianLattice lattice_;
+  std::vector<NodeCloud> clouds_;
+  ClassifyOptions options_;
+  Classification state_;
+};
+
+}  // namespace flapfsi::grid

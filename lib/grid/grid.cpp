@@ -1,0 +1,362 @@
+#include "flapfsi/grid/grid.hpp"
+
+#include "flapfsi/core/error.hpp"
+#include "flapfsi/gfd/neighbours.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace flapfsi::grid {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+Vec3 vertex(const kinematics::TriangleMesh& m, Index v) { return m.vertices.row(v).transpose(); }
+
+// Closest point on triangle abc to p (regions by barycentric tests).
+Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0.0 && d2 <= 0.0) return a;
+  const Vec3 bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0.0 && d4 <= d3) return b;
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) return a + (d1 / (d1 - d3)) * ab;
+  const Vec3 cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0.0 && d5 <= d6) return c;
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) return a + (d2 / (d2 - d6)) * ac;
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0)
+    return b + ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b);
+  const double denom = 1.0 / (va + vb + vc);
+  return a + ab * (vb * denom) + ac * (vc * denom);
+}
+
+// Bounding sphere per triangle for culling in distance queries.
+struct TriangleSpheres {
+  std::vector<Vec3> centre;
+  std::vector<double> radius;
+  explicit TriangleSpheres(const kinematics::TriangleMesh& m) {
+    centre.resize(static_cast<std::size_t>(m.num_triangles()));
+    radius.resize(centre.size());
+    for (Index t = 0; t < m.num_triangles(); ++t) {
+      const Vec3 a = vertex(m, m.triangles(t, 0)), b = vertex(m, m.triangles(t, 1)),
+                 c = vertex(m, m.triangles(t, 2));
+      const Vec3 g = (a + b + c) / 3.0;
+      centre[static_cast<std::size_t>(t)] = g;
+      radius[static_cast<std::size_t>(t)] =
+          std::max({(a - g).norm(), (b - g).norm(), (c - g).norm()});
+    }
+  }
+};
+
+double distance_culled(const kinematics::TriangleMesh& m, const TriangleSpheres& s, const Vec3& x,
+                       double upper) {
+  double best = upper;
+  for (Index t = 0; t < m.num_triangles(); ++t) {
+    const auto k = static_cast<std::size_t>(t);
+    if ((x - s.centre[k]).norm() - s.radius[k] >= best) continue;
+    const Vec3 q = closest_on_triangle(x, vertex(m, m.triangles(t, 0)), vertex(m, m.triangles(t, 1)),
+                                       vertex(m, m.triangles(t, 2)));
+    best = std::min(best, (x - q).norm());
+  }
+  return best;
+}
+
+void check_mesh(const kinematics::TriangleMesh& mesh, const char* what) {
+  FLAPFSI_CHECK(mesh.num_triangles() > 0 && mesh.is_closed_and_consistently_oriented(), ConfigError,
+                "{}: expected a closed, consistently oriented triangle mesh, got {} vertices and "
+                "{} triangles that are not; build it with make_ellipsoid_mesh/"
+                "make_thin_plate_mesh or repair it",
+                what, mesh.num_vertices(), mesh.num_triangles());
+}
+
+}  // namespace
+
+gfd::CartesianLattice make_background(const Vec3& lo, const Vec3& hi, double h, int dim) {
+  FLAPFSI_CHECK(dim == 2 || dim == 3, ConfigError, "grid dimension must be 2 or 3, got {}", dim);
+  FLAPFSI_CHECK(h > 0.0 && std::isfinite(h), ConfigError,
+                "grid spacing h must be positive and finite, got {}", h);
+  gfd::CartesianLattice L;
+  L.dim = dim;
+  L.h = h;
+  L.origin = lo;
+  for (int d = 0; d < 3; ++d) {
+    if (d >= dim) {
+      L.n[static_cast<std::size_t>(d)] = 1;
+      L.origin[d] = 0.0;
+      continue;
+    }
+    FLAPFSI_CHECK(hi[d] > lo[d], ConfigError,
+                  "grid box: expected hi > lo in direction {}, got lo = {}, hi = {}; swap them",
+                  d, lo[d], hi[d]);
+    const double cells = (hi[d] - lo[d]) / h;
+    const auto nc = static_cast<Index>(std::ceil(cells - 1e-9));
+    L.n[static_cast<std::size_t>(d)] = std::max<Index>(nc, 2) + 1;
+  }
+  L.validate();
+  return L;
+}
+
+std::array<Index, 3> nearest_node(const gfd::CartesianLattice& L, const Vec3& x) {
+  std::array<Index, 3> ijk{{0, 0, 0}};
+  for (int d = 0; d < L.dim; ++d) {
+    const auto i = static_cast<Index>(std::lround((x[d] - L.origin[d]) / L.h));
+    ijk[static_cast<std::size_t>(d)] = std::clamp<Index>(i, 0, L.n[static_cast<std::size_t>(d)] - 1);
+  }
+  return ijk;
+}
+
+void CloudOptions::validate() const {
+  FLAPFSI_CHECK(layers >= 1, ConfigError, "CloudOptions.layers must be >= 1, got {}", layers);
+  FLAPFSI_CHECK(first_layer_m > 0.0, ConfigError,
+                "CloudOptions.first_layer_m must be > 0 (distance of layer 1), got {}", first_layer_m);
+  FLAPFSI_CHECK(outer_spacing_m >= first_layer_m, ConfigError,
+                "CloudOptions.outer_spacing_m ({}) must be >= first_layer_m ({}); set it to about "
+                "the Cartesian spacing",
+                outer_spacing_m, first_layer_m);
+  FLAPFSI_CHECK(layers > 1 || outer_spacing_m == first_layer_m, ConfigError,
+                "CloudOptions: with one layer outer_spacing_m ({}) must equal first_layer_m ({})",
+                outer_spacing_m, first_layer_m);
+}
+
+kinematics::MeshVertices vertex_normals(const kinematics::TriangleMesh& mesh) {
+  kinematics::MeshVertices n = kinematics::MeshVertices::Zero(mesh.num_vertices(), 3);
+  for (Index t = 0; t < mesh.num_triangles(); ++t) {
+    const Vec3 a = vertex(mesh, mesh.triangles(t, 0)), b = vertex(mesh, mesh.triangles(t, 1)),
+               c = vertex(mesh, mesh.triangles(t, 2));
+    const Vec3 area_normal = 0.5 * (b - a).cross(c - a);  // |.| = area
+    for (int k = 0; k < 3; ++k) n.row(mesh.triangles(t, k)) += area_normal.transpose();
+  }
+  for (Index v = 0; v < n.rows(); ++v) {
+    const double len = n.row(v).norm();
+    FLAPFSI_CHECK(len > 0.0, NumericalError,
+                  "vertex {} has a zero area-weighted normal (unused or only degenerate "
+                  "triangles); remove it from the mesh",
+                  v);
+    n.row(v) /= len;
+  }
+  return n;
+}
+
+NodeCloud make_node_cloud(const kinematics::TriangleMesh& mesh_P, int part_id,
+                          const CloudOptions& options) {
+  options.validate();
+  check_mesh(mesh_P, "make_node_cloud");
+  NodeCloud cloud;
+  cloud.part_id = part_id;
+  cloud.mesh_P = mesh_P;
+  const int L = options.layers;
+  const double r = L > 1 ? std::pow(options.outer_spacing_m / options.first_layer_m, 1.0 / (L - 1)) : 1.0;
+  cloud.layer_distance.assign(static_cast<std::size_t>(L + 1), 0.0);
+  double spacing = options.first_layer_m;
+  for (int k = 1; k <= L; ++k) {
+    cloud.layer_distance[static_cast<std::size_t>(k)] = cloud.layer_distance[static_cast<std::size_t>(k - 1)] + spacing;
+    spacing *= r;
+  }
+  const kinematics::MeshVertices n = vertex_normals(mesh_P);
+  const auto nv = static_cast<std::size_t>(mesh_P.num_vertices());
+  cloud.points_P.reserve(nv * static_cast<std::size_t>(L + 1));
+  for (int k = 0; k <= L; ++k)
+    for (Index v = 0; v < mesh_P.num_vertices(); ++v) {
+      const Vec3 nv3 = n.row(v).transpose();
+      cloud.points_P.push_back(vertex(mesh_P, v) + cloud.layer_distance[static_cast<std::size_t>(k)] * nv3);
+      cloud.normals_P.push_back(nv3);
+      cloud.layer.push_back(k);
+    }
+  return cloud;
+}
+
+bool inside_closed_mesh(const kinematics::TriangleMesh& mesh, const Vec3& x) {
+  double omega = 0.0;  // total solid angle (Van Oosterom-Strackee per triangle)
+  for (Index t = 0; t < mesh.num_triangles(); ++t) {
+    const Vec3 a = vertex(mesh, mesh.triangles(t, 0)) - x, b = vertex(mesh, mesh.triangles(t, 1)) - x,
+               c = vertex(mesh, mesh.triangles(t, 2)) - x;
+    const double la = a.norm(), lb = b.norm(), lc = c.norm();
+    const double num = a.dot(b.cross(c));
+    const double den = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;
+    omega += 2.0 * std::atan2(num, den);
+  }
+  return omega / (4.0 * kPi) > 0.5;
+}
+
+double distance_to_mesh(const kinematics::TriangleMesh& mesh, const Vec3& x) {
+  return distance_culled(mesh, TriangleSpheres(mesh), x, std::numeric_limits<double>::infinity());
+}
+
+Index Classification::count(NodeKind kind) const {
+  return static_cast<Index>(std::count(cartesian.begin(), cartesian.end(), kind));
+}
+
+NodeKind cloud_node_kind(const NodeCloud& cloud, Index i) {
+  return cloud.layer[static_cast<std::size_t>(i)] == 0 ? NodeKind::solid_surface
+                                                        : NodeKind::meshless_interior;
+}
+
+Classification classify(const gfd::CartesianLattice& L, const std::vector<NodeCloud>& clouds,
+                        const ClassifyOptions& options) {
+  L.validate();
+  FLAPFSI_CHECK(options.margin_h >= 0.0, ConfigError,
+                "ClassifyOptions.margin_h must be >= 0, got {}", options.margin_h);
+  FLAPFSI_CHECK(clouds.empty() || L.dim == 3, ConfigError,
+                "node clouds come from 3-D triangle meshes; expected a 3-D lattice, got dim = {}",
+                L.dim);
+  Classification out;
+  const auto N = static_cast<std::size_t>(L.size());
+  constexpr auto kActive = NodeKind::cartesian_interior;  // placeholder until pass 2
+  out.cartesian.assign(N, kActive);
+  std::vector<std::uint8_t> solid(N, 0);
+
+  for (const NodeCloud& cloud : clouds) {
+    const kinematics::TriangleMesh& m = cloud.mesh_P;
+    const Vec3 lo = m.vertices.colwise().minCoeff().transpose();
+    const Vec3 hi = m.vertices.colwise().maxCoeff().transpose();
+    const double cut = std::max(0.0, cloud.outer_distance() - options.margin_h * L.h);
+    const TriangleSpheres spheres(m);
+    std::vector<Vec3> verts(static_cast<std::size_t>(m.num_vertices()));
+    for (Index v = 0; v < m.num_vertices(); ++v) verts[static_cast<std::size_t>(v)] = vertex(m, v);
+    const gfd::NeighbourSearch vsearch(verts, 3);
+    const RigidTransform X_PW = cloud.X_WP.inverse();
+    // World box of the part's box grown by the cut distance.
+    Vec3 wlo = Vec3::Constant(std::numeric_limits<double>::infinity()), whi = -wlo;
+    for (int c = 0; c < 8; ++c) {
+      Vec3 corner;
+      for (int d = 0; d < 3; ++d) corner[d] = ((c >> d) & 1) ? hi[d] + cut : lo[d] - cut;
+      const Vec3 w = cloud.X_WP.transform_point(corner);
+      wlo = wlo.cwiseMin(w);
+      whi = whi.cwiseMax(w);
+    }
+    const auto a = nearest_node(L, wlo), b = nearest_node(L, whi);
+    std::vector<Index> ids;
+    std::vector<double> d2;
+    for (Index k = a[2]; k <= b[2]; ++k)
+      for (Index j = a[1]; j <= b[1]; ++j)
+        for (Index i = a[0]; i <= b[0]; ++i) {
+          const Index node = L.index(i, j, k);
+          const auto s = static_cast<std::size_t>(node);
+          if (out.cartesian[s] == NodeKind::inactive) continue;
+          const Vec3 x = X_PW.transform_point(L.position(node));
+          const bool in_box = (x.array() >= lo.array()).all() && (x.array() <= hi.array()).all();
+          if (in_box && inside_closed_mesh(m, x)) {
+            out.cartesian[s] = NodeKind::inactive;
+            solid[s] = 1;
+            continue;
+          }
+          if (cut <= 0.0) continue;
+          bool near_box = true;
+          for (int d = 0; d < 3; ++d) near_box = near_box && x[d] > lo[d] - cut && x[d] < hi[d] + cut;
+          if (!near_box) continue;
+          vsearch.nearest(x, 1, ids, d2);
+          const double dist = distance_culled(m, spheres, x, std::sqrt(d2[0]));
+          if (dist < cut) out.cartesian[s] = NodeKind::inactive;
+        }
+  }
+
+  const int dim = L.dim;
+  for (Index node = 0; node < L.size(); ++node) {
+    const auto s = static_cast<std::size_t>(node);
+    if (out.cartesian[s] == NodeKind::inactive) {
+      (solid[s] ? out.inside_solid : out.inside_cloud) += 1;
+      continue;
+    }
+    const auto ijk = L.ijk(node);
+    bool boundary = false;
+    for (int d = 0; d < dim; ++d)
+      boundary = boundary || ijk[static_cast<std::size_t>(d)] == 0 ||
+                 ijk[static_cast<std::size_t>(d)] == L.n[static_cast<std::size_t>(d)] - 1;
+    if (boundary) {
+      out.cartesian[s] = NodeKind::far_field;
+      continue;
+    }
+    bool full = true;
+    for (int d = 0; d < dim && full; ++d) {
+      std::array<Index, 3> lo = ijk, hi = ijk;
+      lo[static_cast<std::size_t>(d)] -= 1;
+      hi[static_cast<std::size_t>(d)] += 1;
+      full = out.cartesian[static_cast<std::size_t>(L.index(lo[0], lo[1], lo[2]))] != NodeKind::inactive &&
+             out.cartesian[static_cast<std::size_t>(L.index(hi[0], hi[1], hi[2]))] != NodeKind::inactive;
+    }
+    out.cartesian[s] = full ? NodeKind::cartesian_interior : NodeKind::cartesian_interface;
+  }
+  return out;
+}
+
+ActivityChange compare(const Classification& before, const Classification& after) {
+  FLAPFSI_CHECK(before.cartesian.size() == after.cartesian.size(), DimensionError,
+                "compare(): expected classifications of the same lattice, got {} and {} nodes",
+                before.cartesian.size(), after.cartesian.size());
+  ActivityChange change;
+  for (std::size_t s = 0; s < before.cartesian.size(); ++s) {
+    const bool was = before.cartesian[s] != NodeKind::inactive;
+    const bool is = after.cartesian[s] != NodeKind::inactive;
+    if (is && !was) change.became_active.push_back(static_cast<Index>(s));
+    if (was && !is) change.became_inactive.push_back(static_cast<Index>(s));
+  }
+  return change;
+}
+
+HybridGrid::HybridGrid(gfd::CartesianLattice lattice, std::vector<NodeCloud> clouds,
+                       ClassifyOptions options)
+    : lattice_(std::move(lattice)), clouds_(std::move(clouds)), options_(options) {
+  state_ = classify(lattice_, clouds_, options_);
+}
+
+Index HybridGrid::cloud_offset(std::size_t c) const {
+  Index off = lattice_.size();
+  for (std::size_t k = 0; k < c && k < clouds_.size(); ++k) off += clouds_[k].size();
+  return off;
+}
+
+Index HybridGrid::total_nodes() const { return cloud_offset(clouds_.size()); }
+
+Vec3 HybridGrid::position(Index global) const {
+  FLAPFSI_CHECK(global >= 0 && global < total_nodes(), DimensionError,
+                "HybridGrid::position: node {} out of range [0, {})", global, total_nodes());
+  if (global < lattice_.size()) return lattice_.position(global);
+  Index off = lattice_.size();
+  for (const NodeCloud& c : clouds_) {
+    if (global < off + c.size()) return c.position_W(global - off);
+    off += c.size();
+  }
+  return Vec3::Zero();  // unreachable
+}
+
+ActivityChange HybridGrid::set_pose(std::size_t cloud, const RigidTransform& X_WP) {
+  FLAPFSI_CHECK(cloud < clouds_.size(), DimensionError,
+                "HybridGrid::set_pose: cloud {} does not exist (there are {})", cloud, clouds_.size());
+  clouds_[cloud].X_WP = X_WP;
+  Classification next = classify(lattice_, clouds_, options_);
+  ActivityChange change = compare(state_, next);
+  state_ = std::move(next);
+  return change;
+}
+
+HybridGrid::ActiveSet HybridGrid::active_set(bool include_surface) const {
+  ActiveSet set;
+  for (Index node = 0; node < lattice_.size(); ++node) {
+    const NodeKind k = state_.cartesian[static_cast<std::size_t>(node)];
+    if (k == NodeKind::inactive) continue;
+    if (k == NodeKind::cartesian_interface) set.gfd_nodes.push_back(static_cast<Index>(set.points.size()));
+    set.points.push_back(lattice_.position(node));
+    set.global.push_back(node);
+  }
+  Index off = lattice_.size();
+  for (const NodeCloud& c : clouds_) {
+    for (Index i = 0; i < c.size(); ++i) {
+      const NodeKind k = cloud_node_kind(c, i);
+      if (k == NodeKind::meshless_interior || include_surface)
+        set.gfd_nodes.push_back(static_cast<Index>(set.points.size()));
+      set.points.push_back(c.position_W(i));
+      set.global.push_back(off + i);
+    }
+    off += c.size();
+  }
+  return set;
+}
+
+}  // namespace flapfsi::grid

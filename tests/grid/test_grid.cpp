@@ -1,0 +1,227 @@
+// Hybrid grid: background lattice, node clouds around a sphere, hole cutting, classification,
+// re-classification after a rigid move, GFD stencils on the interface and meshless nodes.
+#include "catch.hpp"
+
+#include "flapfsi/core/error.hpp"
+#include "flapfsi/gfd/builder.hpp"
+#include "flapfsi/grid/grid.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <utility>
+
+using namespace flapfsi;
+using namespace flapfsi::grid;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double R = 0.3;   // sphere radius, m
+constexpr double h = 0.03;  // Cartesian spacing, m
+
+NodeCloud sphere_cloud() {
+  CloudOptions o;
+  o.layers = 5;
+  o.first_layer_m = 0.2 * h;
+  o.outer_spacing_m = h;
+  return make_node_cloud(kinematics::make_ellipsoid_mesh(R, R, R, 24, 48), 7, o);
+}
+
+// Sphere without poles (subdivided icosahedron, vertices projected to radius r), for the GFD
+// test: a latitude/longitude mesh's polar fans give node sets that lie on a few rings plus the
+// axis, on which cubic (even quadratic) least-squares fits are exactly rank deficient.
+kinematics::TriangleMesh icosphere(double r, int levels) {
+  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
+  std::vector<Vec3> v{{-1, t, 0}, {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
+                      {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
+  std::vector<std::array<int, 3>> f{{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
+                                    {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                                    {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
+                                    {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
+  for (Vec3& p : v) p.normalize();
+  for (int l = 0; l < levels; ++l) {
+    std::map<std::pair<int, int>, int> mid;
+    auto midpoint = [&](int a, int b) {
+      const auto key = std::make_pair(std::min(a, b), std::max(a, b));
+      auto it = mid.find(key);
+      if (it != mid.end()) return it->second;
+      v.push_back((v[static_cast<std::size_t>(a)] + v[static_cast<std::size_t>(b)]).normalized());
+      const int id = static_cast<int>(v.size()) - 1;
+      mid.emplace(key, id);
+      return id;
+    };
+    std::vector<std::array<int, 3>> g;
+    for (const auto& tri : f) {
+      const int ab = midpoint(tri[0], tri[1]), bc = midpoint(tri[1], tri[2]), ca = midpoint(tri[2], tri[0]);
+      g.push_back({tri[0], ab, ca});
+      g.push_back({tri[1], bc, ab});
+      g.push_back({tri[2], ca, bc});
+      g.push_back({ab, bc, ca});
+    }
+    f = std::move(g);
+  }
+  kinematics::TriangleMesh m;
+  m.vertices.resize(static_cast<Index>(v.size()), 3);
+  for (std::size_t i = 0; i < v.size(); ++i) m.vertices.row(static_cast<Index>(i)) = r * v[i].transpose();
+  m.triangles.resize(static_cast<Index>(f.size()), 3);
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    const Vec3 a = v[static_cast<std::size_t>(f[i][0])], b = v[static_cast<std::size_t>(f[i][1])],
+               c = v[static_cast<std::size_t>(f[i][2])];
+    const bool outward = (b - a).cross(c - a).dot(a + b + c) > 0.0;
+    m.triangles.row(static_cast<Index>(i)) << f[i][0], outward ? f[i][1] : f[i][2], outward ? f[i][2] : f[i][1];
+  }
+  return m;
+}
+
+gfd::CartesianLattice box() { return make_background(Vec3::Constant(-0.6), Vec3::Constant(0.6), h, 3); }
+
+}  // namespace
+
+TEST_CASE("background lattice: index <-> coordinate, 2-D and 3-D, one byte per node") {
+  const auto L3 = make_background(Vec3(-1, -0.5, 0), Vec3(1, 0.5, 0.5), 0.1, 3);
+  CHECK(L3.n[0] == 21);
+  CHECK(L3.n[1] == 11);
+  CHECK(L3.n[2] == 6);
+  for (Index node : {Index{0}, Index{17}, L3.size() - 1}) {
+    const auto ijk = nearest_node(L3, L3.position(node));
+    CHECK(L3.index(ijk[0], ijk[1], ijk[2]) == node);
+  }
+  const auto L2 = make_background(Vec3(0, 0, 0), Vec3(1, 2, 0), 0.25, 2);
+  CHECK(L2.size() == 5 * 9);
+  const auto c2 = classify(L2, {});
+  CHECK(c2.count(NodeKind::far_field) == 2 * 5 + 2 * 9 - 4);
+  CHECK(c2.count(NodeKind::cartesian_interior) == 3 * 7);
+  CHECK(bytes_per_cartesian_node == 1);
+  CHECK(sizeof(c2.cartesian[0]) == 1);
+  CHECK_THROWS_AS(make_background(Vec3::Zero(), Vec3::Ones(), -1.0, 3), ConfigError);
+}
+
+TEST_CASE("sphere cloud: layer distances, outer spacing, surface tags") {
+  const NodeCloud cloud = sphere_cloud();
+  const int L = 5;
+  REQUIRE(cloud.layer_distance.size() == L + 1);
+  CHECK(cloud.layer_distance[1] == Approx(0.2 * h));
+  const double outer_spacing = cloud.layer_distance[L] - cloud.layer_distance[L - 1];
+  CHECK(outer_spacing == Approx(h).epsilon(1e-12));
+  double worst = 0.0;  // relative error of the distance to the exact sphere
+  for (Index i = 0; i < cloud.size(); ++i) {
+    const int k = cloud.layer[static_cast<std::size_t>(i)];
+    const double planned = cloud.layer_distance[static_cast<std::size_t>(k)];
+    const double got = cloud.points_P[static_cast<std::size_t>(i)].norm() - R;
+    worst = std::max(worst, std::abs(got - planned) / h);
+    if (k == 0) {
+      CHECK(cloud_node_kind(cloud, i) == NodeKind::solid_surface);
+      CHECK(cloud.normals_P[static_cast<std::size_t>(i)].dot(cloud.points_P[static_cast<std::size_t>(i)].normalized()) > 0.99);
+    } else {
+      CHECK(cloud_node_kind(cloud, i) == NodeKind::meshless_interior);
+    }
+  }
+  std::printf("sphere cloud: %td nodes, max |distance - planned| = %.2e h\n", cloud.size(), worst);
+  CHECK(worst < 1e-3);  // vertices on the sphere, area-weighted normals nearly radial
+  CHECK(cloud.part_id == 7);
+}
+
+TEST_CASE("hole cutting and classification around a sphere, re-classification after a move") {
+  const auto L = box();
+  std::vector<NodeCloud> clouds{sphere_cloud()};
+  const Classification c = classify(L, clouds);
+  const double expected = 4.0 / 3.0 * kPi * R * R * R / (h * h * h);
+  std::printf("inside solid: %td (4/3 pi r^3/h^3 = %.1f), inside cloud: %td, interior %td, "
+              "interface %td, far field %td\n",
+              c.inside_solid, expected, c.inside_cloud, c.count(NodeKind::cartesian_interior),
+              c.count(NodeKind::cartesian_interface), c.count(NodeKind::far_field));
+  CHECK(std::abs(c.inside_solid - expected) / expected < 0.03);
+  CHECK(c.inside_cloud > 0);
+  const double cut = clouds[0].outer_distance() - h;
+  for (Index node = 0; node < L.size(); ++node) {
+    const Vec3 x = L.position(node);
+    const double r = x.norm();
+    if (c.active(node)) {
+      REQUIRE(r >= R + cut - 1e-3 * h);  // no active node inside the solid or the cut zone
+    } else {
+      REQUIRE(r <= R + cut + 1e-3 * h);
+    }
+    if (c.cartesian[static_cast<std::size_t>(node)] == NodeKind::cartesian_interior) {
+      const auto ijk = L.ijk(node);
+      for (int d = 0; d < 3; ++d)
+        for (int s : {-1, 1}) {
+          auto n = ijk;
+          n[static_cast<std::size_t>(d)] += s;
+          REQUIRE(c.active(L.index(n[0], n[1], n[2])));
+        }
+    }
+  }
+
+  HybridGrid grid(L, clouds);
+  const RigidTransform moved(Mat3::Identity(), Vec3(2.5 * h, -1.5 * h, 1.0 * h));
+  const ActivityChange change = grid.set_pose(0, moved);
+  std::vector<NodeCloud> fresh_clouds = clouds;
+  fresh_clouds[0].X_WP = moved;
+  const Classification fresh = classify(L, fresh_clouds);
+  const ActivityChange expected_change = compare(c, fresh);
+  std::printf("after move: %zu became active, %zu became inactive\n", change.became_active.size(),
+              change.became_inactive.size());
+  CHECK(change.became_active == expected_change.became_active);
+  CHECK(change.became_inactive == expected_change.became_inactive);
+  CHECK(!change.became_active.empty());
+  CHECK(!change.became_inactive.empty());
+  CHECK(grid.classification().cartesian == fresh.cartesian);
+  for (Index node : change.became_active) {
+    CHECK(!c.active(node));
+    CHECK(fresh.active(node));
+  }
+  CHECK(std::abs(grid.classification().inside_solid - expected) / expected < 0.03);
+}
+
+TEST_CASE("GFD stencils on the interface and meshless nodes of the sphere case") {
+  const kinematics::TriangleMesh mesh = icosphere(R, 3);
+  REQUIRE(mesh.is_closed_and_consistently_oriented());
+  CloudOptions o;
+  o.layers = 5;
+  o.first_layer_m = 0.2 * h;
+  o.outer_spacing_m = h;
+  HybridGrid grid(box(), {make_node_cloud(mesh, 1, o)});
+  for (bool surface : {false, true}) {
+    const auto set = grid.active_set(surface);
+    const gfd::NeighbourSearch search(set.points, 3);
+    gfd::StencilOptions opt;
+    opt.fit.dim = 3;
+    gfd::BuildReport report;
+    const gfd::StencilSet stencils = gfd::build_stencils(search, set.gfd_nodes, opt, &report);
+    std::printf("GFD (%s): %td stencils, max condition %.3g, repaired %td, mean supports %.1f\n",
+                surface ? "interface + meshless interior + surface" : "interface + meshless interior",
+                report.stencils, report.max_condition, report.repaired, report.mean_supports);
+    CHECK(stencils.rows() == static_cast<Index>(set.gfd_nodes.size()));
+    CHECK(report.max_condition < opt.fit.max_condition);
+  }
+}
+
+TEST_CASE("thin-plate wing cloud: layers on both faces and around the edges") {
+  kinematics::PlanformOutline outline(5, 2);
+  outline << 0.0, 0.0, 0.04, 0.0, 0.05, 0.06, 0.02, 0.1, -0.01, 0.05;  // convex planform
+  const auto mesh = kinematics::make_thin_plate_mesh(outline, 0.002);
+  CloudOptions o;
+  o.layers = 3;
+  o.first_layer_m = 0.001;
+  o.outer_spacing_m = 0.004;
+  const NodeCloud cloud = make_node_cloud(mesh, 2, o);
+  CHECK(cloud.size() == 4 * mesh.num_vertices());
+  double worst = 0.0;
+  int up = 0, down = 0;
+  for (Index i = 0; i < cloud.size(); ++i) {
+    const int k = cloud.layer[static_cast<std::size_t>(i)];
+    const Vec3& x = cloud.points_P[static_cast<std::size_t>(i)];
+    // Convex plate: the area-weighted normal lies in each vertex's normal cone, so the
+    // distance to the plate is exactly the planned layer distance.
+    worst = std::max(worst, std::abs(distance_to_mesh(mesh, x) - cloud.layer_distance[static_cast<std::size_t>(k)]));
+    if (k > 0) {
+      CHECK(!inside_closed_mesh(mesh, x));
+      up += x.z() > 0.001;
+      down += x.z() < -0.001;
+    }
+  }
+  CHECK(worst < 1e-12);
+  CHECK(up == down);
+  CHECK(up == 3 * outline.rows());
+}

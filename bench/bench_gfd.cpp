@@ -14,6 +14,8 @@
 
 #include <fmt/format.h>
 
+#include "gfd_test_util.hpp"  // clouds and manufactured solution shared with the tests
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -28,54 +30,9 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-std::vector<Vec3> make_cloud(int dim, Index n, double jitter, bool shuffle, unsigned seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  const double h = 1.0 / static_cast<double>(n - 1);
-  std::vector<Vec3> pts;
-  for (Index k = 0; k < (dim == 3 ? n : 1); ++k)
-    for (Index j = 0; j < n; ++j)
-      for (Index i = 0; i < n; ++i) {
-        Vec3 p(static_cast<double>(i) * h, static_cast<double>(j) * h,
-               dim == 3 ? static_cast<double>(k) * h : 0.0);
-        for (int d = 0; d < dim; ++d) p[d] += jitter * h * u(rng);
-        pts.push_back(p);
-      }
-  if (shuffle) std::shuffle(pts.begin(), pts.end(), rng);
-  return pts;
-}
-
-struct Manufactured {
-  double a = 2.1, p = 0.3, b = 1.7, q = -0.2, c = 0.9;
-  double f(const Vec3& x) const {
-    return std::sin(a * x.x() + p) * std::cos(b * x.y() + q) * std::exp(c * x.z());
-  }
-  double op(Operator o, const Vec3& x, int dim) const {
-    const double ex = std::exp(c * x.z());
-    switch (o) {
-      case Operator::dx: return a * std::cos(a * x.x() + p) * std::cos(b * x.y() + q) * ex;
-      case Operator::dy: return -b * std::sin(a * x.x() + p) * std::sin(b * x.y() + q) * ex;
-      case Operator::dz: return c * f(x);
-      case Operator::laplacian: return (-a * a - b * b + (dim == 3 ? c * c : 0.0)) * f(x);
-      case Operator::value: return f(x);
-    }
-    return 0.0;
-  }
-};
-
-double slope(const std::vector<double>& h, const std::vector<double>& e) {
-  const double n = static_cast<double>(h.size());
-  double mx = 0, my = 0, sxy = 0, sxx = 0;
-  for (std::size_t i = 0; i < h.size(); ++i) {
-    mx += std::log(h[i]) / n;
-    my += std::log(e[i]) / n;
-  }
-  for (std::size_t i = 0; i < h.size(); ++i) {
-    sxy += (std::log(h[i]) - mx) * (std::log(e[i]) - my);
-    sxx += (std::log(h[i]) - mx) * (std::log(h[i]) - mx);
-  }
-  return sxy / sxx;
-}
+using gfd_test::make_cloud;
+using gfd_test::Manufactured;
+using gfd_test::observed_order;
 
 std::string list(const std::vector<double>& v) {
   std::string s = "[";
@@ -140,7 +97,7 @@ int main(int argc, char** argv) {
               "    {{\"dim\": {}, \"basis_terms\": {}, \"cloud\": \"{}\", \"operator\": \"{}\", "
               "\"h\": {}, \"error\": {}, \"observed_order\": {:.3f}}}",
               dim, basis_terms(dim, order), random ? "random" : "jittered", to_string(ops[o]),
-              list(hs), list(err[o]), slope(hs, err[o])));
+              list(hs), list(err[o]), observed_order(hs, err[o])));
         }
       }
     }

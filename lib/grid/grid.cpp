@@ -208,8 +208,9 @@ Classification classify(const gfd::CartesianLattice& L, const std::vector<NodeCl
                 L.dim);
   Classification out;
   const auto N = static_cast<std::size_t>(L.size());
-  constexpr auto kActive = NodeKind::cartesian_interior;  // placeholder until pass 2
-  out.cartesian.assign(N, kActive);
+  // Every node starts active; the cutting below marks the inactive ones and the
+  // second pass gives each active node its final kind.
+  out.cartesian.assign(N, NodeKind::cartesian_interior);
   std::vector<std::uint8_t> solid(N, 0);
 
   for (const NodeCloud& cloud : clouds) {

@@ -1,7 +1,9 @@
-// Helpers of the flapfsi::gfd tests: node clouds, a manufactured solution, observed orders.
+// Helpers of the flapfsi::gfd tests and bench_gfd: node clouds, a manufactured solution,
+// observed orders.
 #pragma once
 
 #include "flapfsi/core/types.hpp"
+#include "flapfsi/gfd/stencil.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -63,6 +65,17 @@ struct Manufactured {
   double dz(const Vec3& x) const { return c * f(x); }
   double laplacian(const Vec3& x, int dim) const {
     return (-a * a - b * b + (dim == 3 ? c * c : 0.0)) * f(x);
+  }
+  /// The exact value of what operator `o` approximates.
+  double op(flapfsi::gfd::Operator o, const Vec3& x, int dim) const {
+    switch (o) {
+      case flapfsi::gfd::Operator::dx: return dx(x);
+      case flapfsi::gfd::Operator::dy: return dy(x);
+      case flapfsi::gfd::Operator::dz: return dz(x);
+      case flapfsi::gfd::Operator::laplacian: return laplacian(x, dim);
+      case flapfsi::gfd::Operator::value: return f(x);
+    }
+    return 0.0;
   }
 };
 

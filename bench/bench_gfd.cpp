@@ -3,23 +3,35 @@
 //             box [0.3, 0.7]^dim, manufactured f = sin(2.1x+0.3) cos(1.7y-0.2) exp(0.9z)), for
 //             2-D / 3-D, 5 / 9 / 19-term bases, jittered (0.2 h) Cartesian nodes and random
 //             quasi-uniform clouds (0.4 h jitter, shuffled); h = nominal spacing per refinement;
-//             observed_order = least-squares slope of log(error) on log(h)
+//             observed_order = least-squares slope of log(error) on log(h); cloud "sphere":
+//             3-D layered cloud around a sphere, see below (h = mean mesh edge)
 //   timings   stencil_build_60k_s: 60 000 3-D stencils, 19-term basis, 30 supports (k-d tree
 //             build, neighbour search, selection, weights; default automatic method);
 //             jacobi_svd_60k_s: the same with JacobiSVD for every fit; best of 3 each;
 //             max_rel_weight_difference: max over stencils and operators of
 //             max|w_fast - w_svd| / max|w_svd|; bytes_per_meshless_node: StencilSet storage.
+//             Re-stencilling after a rigid move (docs/benchmarks.md): a sphere (radius 0.3,
+//             icosphere level 4, 5 cloud layers) in a Cartesian lattice (h = 0.02 on
+//             [-0.6, 0.6]^3), stencils of the interface, meshless and surface nodes; after
+//             a rotation and translation of the cloud: restencil_full_s (k-d tree + every
+//             stencil), restencil_interface_s (k-d tree + only the interface rows),
+//             rotate_rigid_s (gfd::rotate_stencils of the rigid rows), best of 3.
 // Options: --weighting none|gaussian, --supports N (default 0 = library default).
 #include <flapfsi/gfd/builder.hpp>
+#include <flapfsi/gfd/rigid.hpp>
+#include <flapfsi/grid/grid.hpp>
 
 #include <fmt/format.h>
 
-#include "gfd_test_util.hpp"  // clouds and manufactured solution shared with the tests
+#include "gfd_test_util.hpp"   // clouds and manufactured solution shared with the tests
+#include "grid_test_util.hpp"  // icosphere mesh
+#include "bench_util.hpp"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
@@ -103,6 +115,34 @@ int main(int argc, char** argv) {
     }
   }
 
+  // Sphere: the layered node cloud around a sphere (radius 0.3) from icosphere levels 3, 4, 5,
+  // stencils from the cloud's own nodes with 3 x basis-term supports (or --supports), errors
+  // over the meshless-interior nodes of layers 1-4 (grid_test::sphere_cloud_errors; the
+  // median error is reported too).
+  for (TaylorOrder order : {TaylorOrder::second, TaylorOrder::third}) {
+    const std::vector<Operator> ops = node_operators(3);
+    const Index supports = base.supports > 0 ? base.supports : 3 * basis_terms(3, order);
+    std::vector<double> hs;
+    std::vector<std::vector<double>> rms(ops.size()), median(ops.size());
+    for (int level : {3, 4, 5}) {
+      const grid_test::SphereCloudErrors e =
+          grid_test::sphere_cloud_errors(0.3, level, order, {1, 4}, supports);
+      hs.push_back(e.h);
+      for (std::size_t o = 0; o < ops.size(); ++o) {
+        rms[o].push_back(e.rms[o]);
+        median[o].push_back(e.median[o]);
+      }
+    }
+    for (std::size_t o = 0; o < ops.size(); ++o) {
+      cases.push_back(fmt::format(
+          "    {{\"dim\": 3, \"basis_terms\": {}, \"cloud\": \"sphere\", \"operator\": \"{}\", "
+          "\"h\": {}, \"error\": {}, \"observed_order\": {:.3f}, \"supports\": {}, "
+          "\"error_median\": {}, \"observed_order_median\": {:.3f}}}",
+          basis_terms(3, order), to_string(ops[o]), list(hs), list(rms[o]),
+          observed_order(hs, rms[o]), supports, list(median[o]), observed_order(hs, median[o])));
+    }
+  }
+
   // Timings: 60 000 stencils out of a 40^3 random quasi-uniform cloud (boundary nodes too).
   const std::vector<Vec3> pts = make_cloud(3, 40, 0.4, true, 5u);
   std::vector<Index> nodes(60000);
@@ -139,6 +179,75 @@ int main(int argc, char** argv) {
     }
   }
 
+  // Re-stencilling after a rigid move of a sphere cloud in a Cartesian lattice. The initial
+  // pose is the identity, so the rigid rows' world stencils are their part-frame stencils.
+  const double sphere_r = 0.3, lattice_h = 0.02;
+  grid::CloudOptions cloud_opt;
+  cloud_opt.layers = 5;
+  cloud_opt.first_layer_m = 0.2 * lattice_h;
+  cloud_opt.outer_spacing_m = lattice_h;
+  grid::HybridGrid hybrid(
+      grid::make_background(Vec3::Constant(-0.6), Vec3::Constant(0.6), lattice_h, 3),
+      {grid::make_node_cloud(grid_test::icosphere(sphere_r, 4), 0, cloud_opt)});
+  StencilOptions hopt = base;
+  hopt.fit.dim = 3;
+  hopt.fit.order = TaylorOrder::third;
+  const grid::HybridGrid::ActiveSet active0 = hybrid.active_set(true);
+  StencilSet all0(3);
+  {
+    const NeighbourSearch search(active0.points, 3);
+    all0 = build_stencils(search, active0.gfd_nodes, hopt);
+  }
+  const grid::StencilRoles roles = grid::classify_stencils(hybrid, all0, active0.global);
+  const StencilSet rigid_P = all0.subset(roles.rigid, active0.global);  // global ids
+  std::vector<char> rigid_node(static_cast<std::size_t>(hybrid.total_nodes()), 0);
+  for (Index r = 0; r < rigid_P.rows(); ++r) rigid_node[static_cast<std::size_t>(rigid_P.node(r))] = 1;
+  const Mat3 R_WP(Eigen::AngleAxisd(0.3, Vec3(0.2, 1.0, 0.3).normalized()));
+  const auto t_move = Clock::now();
+  hybrid.set_pose(0, RigidTransform(R_WP, Vec3(1.5, -0.5, 0.7) * lattice_h));
+  const double t_reclassify = seconds_since(t_move);
+  const grid::HybridGrid::ActiveSet active1 = hybrid.active_set(true);
+  Index interface_count = 0;
+  const double t_interface = bench::best_of(3, [&] {
+    const NeighbourSearch search(active1.points, 3);
+    std::vector<Index> rows;
+    for (Index l : active1.gfd_nodes)
+      if (!rigid_node[static_cast<std::size_t>(active1.global[static_cast<std::size_t>(l)])]) rows.push_back(l);
+    interface_count = static_cast<Index>(rows.size());
+    const StencilSet set = build_stencils(search, rows, hopt);
+    (void)set;
+  });
+  const double t_full = bench::best_of(3, [&] {
+    const NeighbourSearch search(active1.points, 3);
+    const StencilSet set = build_stencils(search, active1.gfd_nodes, hopt);
+    (void)set;
+  });
+  StencilSet rigid_W(3);
+  const double t_rotate = bench::best_of(3, [&] { rotate_stencils(rigid_P, R_WP, rigid_W); });
+  // Rotated rigid rows against a refit on the moved positions of the same supports. The
+  // condition number of the equilibrated matrix depends on the frame (the monomial columns
+  // are scaled per axis), so a refit near max_condition may be refused: no limit here.
+  FitOptions refit = hopt.fit;
+  refit.max_condition = std::numeric_limits<double>::infinity();
+  double rotate_difference = 0.0, rigid_condition = 0.0;
+  for (Index r = 0; r < rigid_W.rows(); ++r) {
+    std::vector<Vec3> sup;
+    for (Index j = 1; j < rigid_W.row_size(r); ++j) sup.push_back(hybrid.position(rigid_W.neighbours(r)[j]));
+    const LocalWeights lw = fit_node_weights(hybrid.position(rigid_W.node(r)), sup, refit);
+    const std::vector<Operator> ops = node_operators(3);
+    for (std::size_t o = 0; o < ops.size(); ++o) {
+      const double* w = rigid_W.weights(r, ops[o]);
+      double scale = std::abs(lw.centre[static_cast<Index>(o)]);
+      double diff = std::abs(w[0] - lw.centre[static_cast<Index>(o)]);
+      for (Index j = 1; j < rigid_W.row_size(r); ++j) {
+        scale = std::max(scale, std::abs(lw.weights(static_cast<Index>(o), j - 1)));
+        diff = std::max(diff, std::abs(w[j] - lw.weights(static_cast<Index>(o), j - 1)));
+      }
+      rotate_difference = std::max(rotate_difference, diff / scale);
+    }
+    rigid_condition = std::max(rigid_condition, rigid_W.condition(r));
+  }
+
   fmt::print("{{\n  \"cases\": [\n");
   for (std::size_t i = 0; i < cases.size(); ++i) {
     fmt::print("{}{}\n", cases[i], i + 1 < cases.size() ? "," : "");
@@ -153,7 +262,16 @@ int main(int argc, char** argv) {
              static_cast<double>(rf.normal_equations) / static_cast<double>(rf.stencils));
   fmt::print("    \"repaired_stencils\": {},\n", rf.repaired);
   fmt::print("    \"max_condition\": {:.3g},\n", rf.max_condition);
-  fmt::print("    \"mean_supports\": {:.2f}\n", rf.mean_supports);
+  fmt::print("    \"mean_supports\": {:.2f},\n", rf.mean_supports);
+  fmt::print("    \"restencil_gfd_rows\": {},\n", active1.gfd_nodes.size());
+  fmt::print("    \"restencil_rigid_count\": {},\n", rigid_W.rows());
+  fmt::print("    \"restencil_interface_count\": {},\n", interface_count);
+  fmt::print("    \"restencil_interface_s\": {:.4f},\n", t_interface);
+  fmt::print("    \"restencil_full_s\": {:.4f},\n", t_full);
+  fmt::print("    \"rotate_rigid_s\": {:.6f},\n", t_rotate);
+  fmt::print("    \"reclassify_s\": {:.4f},\n", t_reclassify);
+  fmt::print("    \"rotate_vs_refit_max_rel_difference\": {:.3g},\n", rotate_difference);
+  fmt::print("    \"rigid_max_condition\": {:.3g}\n", rigid_condition);
   fmt::print("  }}\n}}\n");
   return 0;
 }

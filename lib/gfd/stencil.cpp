@@ -70,6 +70,10 @@ const double* StencilSet::weights(Index row, Operator op) const {
   return weights_[static_cast<std::size_t>(slot)].data() + offsets_[static_cast<std::size_t>(row)];
 }
 
+double* StencilSet::mutable_weights(Index row, Operator op) {
+  return const_cast<double*>(static_cast<const StencilSet&>(*this).weights(row, op));
+}
+
 std::vector<StencilEntry> StencilSet::row_entries(Index row, Operator op) const {
   const double* w = weights(row, op);
   const Index* c = neighbours(row);
@@ -170,6 +174,45 @@ void StencilSet::reserve(Index rows, Index entries) {
   condition_.reserve(static_cast<std::size_t>(rows));
   cols_.reserve(static_cast<std::size_t>(entries));
   for (auto& w : weights_) w.reserve(static_cast<std::size_t>(entries));
+}
+
+StencilSet StencilSet::subset(const std::vector<Index>& rows, const std::vector<Index>& map) const {
+  const auto renumber = [&](Index i) {
+    if (map.empty()) return i;
+    FLAPFSI_CHECK(i >= 0 && i < static_cast<Index>(map.size()), DimensionError,
+                  "StencilSet::subset: index {} is outside the renumbering map of {} entries", i,
+                  map.size());
+    const Index j = map[static_cast<std::size_t>(i)];
+    FLAPFSI_CHECK(j >= 0, DimensionError,
+                  "StencilSet::subset: index {} is mapped to {}; every index the rows use needs "
+                  "a new one",
+                  i, j);
+    return j;
+  };
+  StencilSet out(dim_);
+  Index entries = 0;
+  for (Index r : rows) {
+    FLAPFSI_CHECK(r >= 0 && r < this->rows(), DimensionError,
+                  "StencilSet::subset: row {} requested, the set has {} rows", r, this->rows());
+    entries += row_size(r);
+  }
+  out.reserve(static_cast<Index>(rows.size()), entries);
+  for (Index r : rows) {
+    const auto rs = static_cast<std::size_t>(r);
+    const Index b = offsets_[rs], e = offsets_[rs + 1];
+    out.nodes_.push_back(renumber(nodes_[rs]));
+    for (Index j = b; j < e; ++j) {
+      const Index c = renumber(cols_[static_cast<std::size_t>(j)]);
+      out.cols_.push_back(c);
+      out.max_col_ = std::max(out.max_col_, c);
+    }
+    for (std::size_t o = 0; o < weights_.size(); ++o) {
+      out.weights_[o].insert(out.weights_[o].end(), weights_[o].begin() + b, weights_[o].begin() + e);
+    }
+    out.offsets_.push_back(static_cast<Index>(out.cols_.size()));
+    out.condition_.push_back(condition_[rs]);
+  }
+  return out;
 }
 
 std::size_t StencilSet::memory_bytes() const {

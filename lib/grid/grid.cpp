@@ -327,6 +327,18 @@ Vec3 HybridGrid::position(Index global) const {
   return Vec3::Zero();  // unreachable
 }
 
+int HybridGrid::cloud_of(Index global) const {
+  FLAPFSI_CHECK(global >= 0 && global < total_nodes(), DimensionError,
+                "HybridGrid::cloud_of: node {} out of range [0, {})", global, total_nodes());
+  if (global < lattice_.size()) return -1;
+  Index off = lattice_.size();
+  for (std::size_t c = 0; c < clouds_.size(); ++c) {
+    off += clouds_[c].size();
+    if (global < off) return static_cast<int>(c);
+  }
+  return -1;  // unreachable
+}
+
 ActivityChange HybridGrid::set_pose(std::size_t cloud, const RigidTransform& X_WP) {
   FLAPFSI_CHECK(cloud < clouds_.size(), DimensionError,
                 "HybridGrid::set_pose: cloud {} does not exist (there are {})", cloud, clouds_.size());
@@ -358,6 +370,42 @@ HybridGrid::ActiveSet HybridGrid::active_set(bool include_surface) const {
     off += c.size();
   }
   return set;
+}
+
+StencilRoles classify_stencils(const HybridGrid& grid, const gfd::StencilSet& set,
+                               const std::vector<Index>& global) {
+  // Cloud of every global id by its offset range (no per-node lookups through cloud_of).
+  std::vector<Index> ends;
+  for (std::size_t c = 0; c < grid.clouds().size(); ++c) ends.push_back(grid.cloud_offset(c + 1));
+  const Index lattice = grid.lattice().size();
+  const Index total = grid.total_nodes();
+  const auto cloud = [&](Index i) {
+    Index g = i;
+    if (!global.empty()) {
+      FLAPFSI_CHECK(i >= 0 && i < static_cast<Index>(global.size()), DimensionError,
+                    "classify_stencils: stencil index {} is outside the {} global ids given", i,
+                    global.size());
+      g = global[static_cast<std::size_t>(i)];
+    }
+    FLAPFSI_CHECK(g >= 0 && g < total, DimensionError,
+                  "classify_stencils: global id {} is outside the grid's {} nodes", g, total);
+    if (g < lattice) return -1;
+    return static_cast<int>(std::upper_bound(ends.begin(), ends.end(), g) - ends.begin());
+  };
+  StencilRoles roles;
+  for (Index r = 0; r < set.rows(); ++r) {
+    const int c = cloud(set.node(r));
+    bool rigid = c >= 0;
+    const Index* nb = set.neighbours(r);
+    for (Index j = 0; j < set.row_size(r) && rigid; ++j) rigid = cloud(nb[j]) == c;
+    if (rigid) {
+      roles.rigid.push_back(r);
+      roles.rigid_cloud.push_back(c);
+    } else {
+      roles.interface.push_back(r);
+    }
+  }
+  return roles;
 }
 
 }  // namespace flapfsi::grid

@@ -8,6 +8,7 @@
 #include "flapfsi/gfd/gfd.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
 
@@ -479,4 +480,131 @@ TEST_CASE("central-difference stencils go through the same interface") {
   const StencilSet s2 = central_difference_stencils(lat2, interior_nodes(lat2));
   CHECK(s2.rows() == 4);
   CHECK(s2.row_size(0) == 5);
+}
+
+namespace {
+
+// Max over rows and operators of max_j |w_a - w_b| / max_j |w_b|, comparing the stencils `a`
+// with a refit of each row on the world positions points_W of the same supports.
+double refit_difference(const StencilSet& a, const std::vector<Vec3>& points_W,
+                        const FitOptions& fit) {
+  double worst = 0.0;
+  const std::vector<Operator> ops = node_operators(a.dim());
+  for (Index r = 0; r < a.rows(); ++r) {
+    const Index* nb = a.neighbours(r);
+    std::vector<Vec3> s;
+    for (Index j = 1; j < a.row_size(r); ++j) s.push_back(points_W[static_cast<std::size_t>(nb[j])]);
+    const LocalWeights lw = fit_node_weights(points_W[static_cast<std::size_t>(nb[0])], s, fit);
+    for (std::size_t o = 0; o < ops.size(); ++o) {
+      const double* w = a.weights(r, ops[o]);
+      double scale = std::abs(lw.centre[static_cast<Index>(o)]);
+      double diff = std::abs(w[0] - lw.centre[static_cast<Index>(o)]);
+      for (Index j = 1; j < a.row_size(r); ++j) {
+        const double ref = lw.weights(static_cast<Index>(o), j - 1);
+        scale = std::max(scale, std::abs(ref));
+        diff = std::max(diff, std::abs(w[j] - ref));
+      }
+      worst = std::max(worst, diff / scale);
+    }
+  }
+  return worst;
+}
+
+}  // namespace
+
+// Exact in exact arithmetic (rigid.hpp); in floating point the two fits differ by their
+// round-off. JacobiSVD: about kappa * eps (measured <= 1e-13 here); the normal equations of the
+// automatic method: about kappa^2 * eps, up to 1e-12 on the one-sided stencils of the cloud's
+// boundary nodes (kappa up to 1e3), 5e-14 on the nodes inside [0.1, 0.9]^dim.
+TEST_CASE("rigid stencils: rotated part-frame weights equal a world-frame refit") {
+  struct Case {
+    FitMethod method;
+    double lo;  // nodes inside [lo, 1 - lo]^dim
+    double tolerance;
+  };
+  for (int dim : {2, 3}) {
+    for (TaylorOrder order : {TaylorOrder::second, TaylorOrder::third}) {
+     for (const Case& c : {Case{FitMethod::jacobi_svd, 0.0, 1e-12},
+                           Case{FitMethod::automatic, 0.1, 1e-12},
+                           Case{FitMethod::automatic, 0.0, 1e-11}}) {
+      const std::vector<Vec3> points_P = gfd_test::make_cloud(dim, dim == 3 ? 12 : 20, 0.4, true, 31u);
+      const NeighbourSearch cloud(points_P, dim);
+      StencilOptions opt;
+      opt.fit.dim = dim;
+      opt.fit.order = order;
+      opt.fit.method = c.method;
+      const std::vector<Index> nodes = gfd_test::inside(points_P, dim, c.lo, 1.0 - c.lo);
+      const StencilSet set_P = build_stencils(cloud, nodes, opt);
+      // The part moves: rotation about an oblique axis (2-D: about z) and a translation.
+      const Mat3 R_WP = dim == 3 ? Mat3(Eigen::AngleAxisd(1.1, Vec3(1, -2, 0.5).normalized()))
+                                 : Mat3(Eigen::AngleAxisd(1.1, Vec3::UnitZ()));
+      const Vec3 p_WP(0.3, -0.7, dim == 3 ? 2.0 : 0.0);
+      std::vector<Vec3> points_W;
+      for (const Vec3& p : points_P) points_W.push_back(R_WP * p + p_WP);
+      const StencilSet set_W = dim == 3 ? rotate_stencils(set_P, R_WP)
+                                        : rotate_stencils(set_P, Mat2(R_WP.topLeftCorner<2, 2>()));
+      REQUIRE(set_W.rows() == set_P.rows());
+      REQUIRE(set_W.entries() == set_P.entries());
+      const double rotated = refit_difference(set_W, points_W, opt.fit);
+      const double unrotated = refit_difference(set_P, points_W, opt.fit);
+      const char* what = c.method == FitMethod::jacobi_svd ? "JacobiSVD, all nodes"
+                         : c.lo > 0.0                       ? "automatic, inner nodes"
+                                                            : "automatic, all nodes";
+      INFO(dim << "-D, " << basis_terms(dim, order) << " terms, " << what
+               << ": rotated vs refit " << rotated << ", part-frame weights vs refit "
+               << unrotated);
+      std::printf("rigid stencils %d-D, %2d terms, %-22s: max rel |rotated - refit| = %.2e "
+                  "(unrotated: %.2f)\n",
+                  dim, basis_terms(dim, order), what, rotated, unrotated);
+      CHECK(rotated <= c.tolerance);
+      CHECK(unrotated > 0.1);  // without the rotation the gradients are wrong
+      for (Index r = 0; r < set_P.rows(); ++r) {
+        for (Index j = 0; j < set_P.row_size(r); ++j) {
+          REQUIRE(set_W.neighbours(r)[j] == set_P.neighbours(r)[j]);
+          REQUIRE(set_W.weights(r, Operator::laplacian)[j] == set_P.weights(r, Operator::laplacian)[j]);
+        }
+      }
+      // In place into a set of another layout: same result.
+      StencilSet reused = set_P.subset({0});
+      if (dim == 3) {
+        rotate_stencils(set_P, R_WP, reused);
+      } else {
+        rotate_stencils(set_P, Mat2(R_WP.topLeftCorner<2, 2>()), reused);
+      }
+      REQUIRE(reused.rows() == set_W.rows());
+      for (Index r = 0; r < set_W.rows(); ++r)
+        for (Index j = 0; j < set_W.row_size(r); ++j)
+          REQUIRE(reused.weights(r, Operator::dx)[j] == set_W.weights(r, Operator::dx)[j]);
+     }
+    }
+  }
+  const NeighbourSearch cloud(gfd_test::make_cloud(3, 6, 0.3, true, 2u), 3);
+  const StencilSet set = build_stencils(cloud, {40, 41}, StencilOptions{});
+  Mat3 shear = Mat3::Identity();
+  shear(0, 1) = 0.1;
+  CHECK_THROWS_WITH(rotate_stencils(set, shear), contains("not orthogonal"));
+  CHECK_THROWS_WITH(rotate_stencils(set, Mat2(Mat2::Identity())), contains("needs a 3 x 3 rotation"));
+  StencilSet same = set;
+  CHECK_THROWS_AS(rotate_stencils(same, Mat3(Mat3::Identity()), same), ConfigError);
+}
+
+TEST_CASE("stencil subsets keep the chosen rows and renumber their indices") {
+  const NeighbourSearch cloud(gfd_test::make_cloud(3, 6, 0.3, true, 4u), 3);
+  const StencilSet set = build_stencils(cloud, {10, 20, 30}, StencilOptions{});
+  std::vector<Index> map(static_cast<std::size_t>(cloud.size()));
+  for (std::size_t i = 0; i < map.size(); ++i) map[i] = 1000 + 2 * static_cast<Index>(i);
+  const StencilSet sub = set.subset({2, 0}, map);
+  REQUIRE(sub.rows() == 2);
+  CHECK(sub.node(0) == 1000 + 2 * 30);
+  CHECK(sub.node(1) == 1000 + 2 * 10);
+  CHECK(sub.entries() == set.row_size(2) + set.row_size(0));
+  for (Index j = 0; j < set.row_size(2); ++j) {
+    CHECK(sub.neighbours(0)[j] == map[static_cast<std::size_t>(set.neighbours(2)[j])]);
+    CHECK(sub.weights(0, Operator::dz)[j] == set.weights(2, Operator::dz)[j]);
+  }
+  CHECK(sub.condition(1) == set.condition(0));
+  CHECK(set.subset({1}).neighbours(0)[3] == set.neighbours(1)[3]);
+  CHECK_THROWS_AS(set.subset({3}), DimensionError);
+  map[static_cast<std::size_t>(set.neighbours(0)[5])] = -1;
+  CHECK_THROWS_WITH(set.subset({0}, map), contains("needs a new one"));
 }

@@ -6,10 +6,10 @@
 #include "flapfsi/gfd/builder.hpp"
 #include "flapfsi/grid/grid.hpp"
 
+#include "grid_test_util.hpp"
+
 #include <cmath>
 #include <cstdio>
-#include <map>
-#include <utility>
 
 using namespace flapfsi;
 using namespace flapfsi::grid;
@@ -26,52 +26,6 @@ NodeCloud sphere_cloud() {
   o.first_layer_m = 0.2 * h;
   o.outer_spacing_m = h;
   return make_node_cloud(kinematics::make_ellipsoid_mesh(R, R, R, 24, 48), 7, o);
-}
-
-// Sphere without poles (subdivided icosahedron, vertices projected to radius r), for the GFD
-// test: a latitude/longitude mesh's polar fans give node sets that lie on a few rings plus the
-// axis, on which cubic (even quadratic) least-squares fits are exactly rank deficient.
-kinematics::TriangleMesh icosphere(double r, int levels) {
-  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
-  std::vector<Vec3> v{{-1, t, 0}, {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                      {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
-  std::vector<std::array<int, 3>> f{{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
-                                    {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
-                                    {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
-                                    {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
-  for (Vec3& p : v) p.normalize();
-  for (int l = 0; l < levels; ++l) {
-    std::map<std::pair<int, int>, int> mid;
-    auto midpoint = [&](int a, int b) {
-      const auto key = std::make_pair(std::min(a, b), std::max(a, b));
-      auto it = mid.find(key);
-      if (it != mid.end()) return it->second;
-      v.push_back((v[static_cast<std::size_t>(a)] + v[static_cast<std::size_t>(b)]).normalized());
-      const int id = static_cast<int>(v.size()) - 1;
-      mid.emplace(key, id);
-      return id;
-    };
-    std::vector<std::array<int, 3>> g;
-    for (const auto& tri : f) {
-      const int ab = midpoint(tri[0], tri[1]), bc = midpoint(tri[1], tri[2]), ca = midpoint(tri[2], tri[0]);
-      g.push_back({tri[0], ab, ca});
-      g.push_back({tri[1], bc, ab});
-      g.push_back({tri[2], ca, bc});
-      g.push_back({ab, bc, ca});
-    }
-    f = std::move(g);
-  }
-  kinematics::TriangleMesh m;
-  m.vertices.resize(static_cast<Index>(v.size()), 3);
-  for (std::size_t i = 0; i < v.size(); ++i) m.vertices.row(static_cast<Index>(i)) = r * v[i].transpose();
-  m.triangles.resize(static_cast<Index>(f.size()), 3);
-  for (std::size_t i = 0; i < f.size(); ++i) {
-    const Vec3 a = v[static_cast<std::size_t>(f[i][0])], b = v[static_cast<std::size_t>(f[i][1])],
-               c = v[static_cast<std::size_t>(f[i][2])];
-    const bool outward = (b - a).cross(c - a).dot(a + b + c) > 0.0;
-    m.triangles.row(static_cast<Index>(i)) << f[i][0], outward ? f[i][1] : f[i][2], outward ? f[i][2] : f[i][1];
-  }
-  return m;
 }
 
 gfd::CartesianLattice box() { return make_background(Vec3::Constant(-0.6), Vec3::Constant(0.6), h, 3); }
@@ -175,7 +129,7 @@ TEST_CASE("hole cutting and classification around a sphere, re-classification af
 }
 
 TEST_CASE("GFD stencils on the interface and meshless nodes of the sphere case") {
-  const kinematics::TriangleMesh mesh = icosphere(R, 3);
+  const kinematics::TriangleMesh mesh = grid_test::icosphere(R, 3);
   REQUIRE(mesh.is_closed_and_consistently_oriented());
   CloudOptions o;
   o.layers = 5;

@@ -52,6 +52,8 @@ class StencilSet {
   const Index* neighbours(Index row) const;
   /// Pointer to the row's weights for op, aligned with neighbours(row).
   const double* weights(Index row, Operator op) const;
+  /// The row's weights for op, writable (for updates in place, e.g. rotate_stencils).
+  double* mutable_weights(Index row, Operator op);
   /// The row as (neighbour, weight) pairs for op.
   std::vector<StencilEntry> row_entries(Index row, Operator op) const;
   /// Condition number of the row's least-squares fit (1 for central differences).
@@ -72,6 +74,10 @@ class StencilSet {
   /// Appends all rows of another set of the same dimension.
   void append(const StencilSet& other);
   void reserve(Index rows, Index entries);
+  /// The given rows, in that order, with node and neighbour indices renumbered through `map`
+  /// (new index = map[old]; an empty map keeps them). DimensionError for a row out of range,
+  /// or an index outside the map or mapped to a negative value.
+  StencilSet subset(const std::vector<Index>& rows, const std::vector<Index>& map = {}) const;
 
   /// Bytes held by the storage (indices, weights, offsets, condition numbers).
   std::size_t memory_bytes() const;

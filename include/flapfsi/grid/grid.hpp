@@ -6,6 +6,7 @@
 #include "flapfsi/core/transform.hpp"
 #include "flapfsi/core/types.hpp"
 #include "flapfsi/gfd/cartesian.hpp"
+#include "flapfsi/gfd/stencil.hpp"
 #include "flapfsi/kinematics/surface_mesh.hpp"
 
 #include <array>
@@ -111,6 +112,9 @@ class HybridGrid {
   Index cloud_offset(std::size_t c) const;
   Index total_nodes() const;
   Vec3 position(Index global) const;
+  /// The cloud (index into clouds()) that global node belongs to, -1 for a lattice node.
+  /// DimensionError for an id outside [0, total_nodes()).
+  int cloud_of(Index global) const;
 
   /// Moves one cloud (by index) and re-classifies; returns the changed Cartesian nodes.
   ActivityChange set_pose(std::size_t cloud, const RigidTransform& X_WP);
@@ -131,5 +135,23 @@ class HybridGrid {
   ClassifyOptions options_;
   Classification state_;
 };
+
+/// Stencil rows split by what a rigid move of the clouds does to them (DESIGN.md §3).
+struct StencilRoles {
+  /// Rows whose centre and every support lie in one cloud: fitted once in that part's frame,
+  /// they follow a move by gfd::rotate_stencils (no new fit).
+  std::vector<Index> rigid;
+  std::vector<int> rigid_cloud;  ///< the cloud of each rigid row
+  /// Every other row (a Cartesian centre, or supports on the lattice or in another cloud):
+  /// its supports move relative to each other, so it is refitted after a move.
+  std::vector<Index> interface;
+};
+
+/// Sorts the rows of `set` into rigid and interface ones, in row order. `global` gives the
+/// global id (HybridGrid numbering) of every index the stencils use: ActiveSet::global for
+/// stencils built on active_set().points; empty when the set already uses global ids.
+/// DimensionError for an index outside `global` or a global id outside the grid.
+StencilRoles classify_stencils(const HybridGrid& grid, const gfd::StencilSet& set,
+                               const std::vector<Index>& global = {});
 
 }  // namespace flapfsi::grid

@@ -1,0 +1,146 @@
+// Helpers of the flapfsi::grid tests and bench_gfd: an icosphere surface mesh and the
+// convergence study of GFD stencils on layered node clouds around a sphere.
+#pragma once
+
+#include "flapfsi/core/types.hpp"
+#include "flapfsi/gfd/builder.hpp"
+#include "flapfsi/grid/grid.hpp"
+#include "flapfsi/kinematics/surface_mesh.hpp"
+
+#include "gfd_test_util.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+#include <utility>
+#include <vector>
+
+namespace grid_test {
+
+using flapfsi::Index;
+using flapfsi::Vec3;
+
+// Sphere without poles (subdivided icosahedron, vertices projected to radius r), for the GFD
+// test: a latitude/longitude mesh's polar fans give node sets that lie on a few rings plus the
+// axis, on which cubic (even quadratic) least-squares fits are exactly rank deficient.
+inline flapfsi::kinematics::TriangleMesh icosphere(double r, int levels) {
+  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
+  std::vector<Vec3> v{{-1, t, 0}, {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
+                      {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
+  std::vector<std::array<int, 3>> f{{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
+                                    {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                                    {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
+                                    {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
+  for (Vec3& p : v) p.normalize();
+  for (int l = 0; l < levels; ++l) {
+    std::map<std::pair<int, int>, int> mid;
+    auto midpoint = [&](int a, int b) {
+      const auto key = std::make_pair(std::min(a, b), std::max(a, b));
+      auto it = mid.find(key);
+      if (it != mid.end()) return it->second;
+      v.push_back((v[static_cast<std::size_t>(a)] + v[static_cast<std::size_t>(b)]).normalized());
+      const int id = static_cast<int>(v.size()) - 1;
+      mid.emplace(key, id);
+      return id;
+    };
+    std::vector<std::array<int, 3>> g;
+    for (const auto& tri : f) {
+      const int ab = midpoint(tri[0], tri[1]), bc = midpoint(tri[1], tri[2]), ca = midpoint(tri[2], tri[0]);
+      g.push_back({tri[0], ab, ca});
+      g.push_back({tri[1], bc, ab});
+      g.push_back({tri[2], ca, bc});
+      g.push_back({ab, bc, ca});
+    }
+    f = std::move(g);
+  }
+  flapfsi::kinematics::TriangleMesh m;
+  m.vertices.resize(static_cast<Index>(v.size()), 3);
+  for (std::size_t i = 0; i < v.size(); ++i) m.vertices.row(static_cast<Index>(i)) = r * v[i].transpose();
+  m.triangles.resize(static_cast<Index>(f.size()), 3);
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    const Vec3 a = v[static_cast<std::size_t>(f[i][0])], b = v[static_cast<std::size_t>(f[i][1])],
+               c = v[static_cast<std::size_t>(f[i][2])];
+    const bool outward = (b - a).cross(c - a).dot(a + b + c) > 0.0;
+    m.triangles.row(static_cast<Index>(i)) << f[i][0], outward ? f[i][1] : f[i][2], outward ? f[i][2] : f[i][1];
+  }
+  return m;
+}
+
+
+/// Mean edge length of a triangle mesh (each edge counted once per triangle side).
+inline double mean_edge(const flapfsi::kinematics::TriangleMesh& m) {
+  double s = 0.0;
+  for (Index t = 0; t < m.num_triangles(); ++t)
+    for (int k = 0; k < 3; ++k)
+      s += (m.vertices.row(m.triangles(t, k)) - m.vertices.row(m.triangles(t, (k + 1) % 3))).norm();
+  return s / static_cast<double>(3 * m.num_triangles());
+}
+
+/// Errors of the GFD operators on the layered node cloud around a sphere of radius r from
+/// icosphere(r, level), with tangential spacing h = mean_edge and layers as in the grid tests
+/// (5 layers, first at 0.2 h, outer spacing h). The stencils of the meshless-interior nodes
+/// (layers 1..5) are built from the cloud's own nodes only (no Cartesian nodes), for the
+/// manufactured f = sin(2.1x+0.3) cos(1.7y-0.2) exp(0.9z) (gfd_test::Manufactured).
+struct SphereCloudErrors {
+  double h = 0.0;
+  Index nodes = 0;        ///< cloud nodes
+  Index stencils = 0;     ///< rows built (layers 1..5)
+  Index measured = 0;     ///< rows in the measured subset
+  double max_condition = 0.0;
+  /// RMS and median of the absolute error per operator of node_operators(3) over the
+  /// measured subset.
+  std::vector<double> rms;
+  std::vector<double> median;
+};
+
+/// `layers_measured` = {first, last} layer of the measured subset; `supports` as in
+/// gfd::StencilOptions (0 = the library default).
+inline SphereCloudErrors sphere_cloud_errors(double r, int level, flapfsi::gfd::TaylorOrder order,
+                                             std::array<int, 2> layers_measured,
+                                             Index supports = 0) {
+  using namespace flapfsi;
+  const kinematics::TriangleMesh mesh = icosphere(r, level);
+  SphereCloudErrors out;
+  out.h = mean_edge(mesh);
+  grid::CloudOptions o;
+  o.layers = 5;
+  o.first_layer_m = 0.2 * out.h;
+  o.outer_spacing_m = out.h;
+  const grid::NodeCloud cloud = grid::make_node_cloud(mesh, 0, o);
+  out.nodes = cloud.size();
+  const gfd::NeighbourSearch search(cloud.points_P, 3);
+  std::vector<Index> rows;
+  for (Index i = 0; i < cloud.size(); ++i)
+    if (cloud.layer[static_cast<std::size_t>(i)] >= 1) rows.push_back(i);
+  gfd::StencilOptions opt;
+  opt.fit.dim = 3;
+  opt.fit.order = order;
+  opt.supports = supports;
+  gfd::BuildReport rep;
+  const gfd::StencilSet set = gfd::build_stencils(search, rows, opt, &rep);
+  out.stencils = set.rows();
+  const gfd_test::Manufactured m;
+  VecX f(cloud.size());
+  for (Index i = 0; i < cloud.size(); ++i) f[i] = m.f(cloud.points_P[static_cast<std::size_t>(i)]);
+  for (gfd::Operator op : gfd::node_operators(3)) {
+    const VecX a = set.apply(op, f);
+    std::vector<double> e;
+    double s = 0.0;
+    for (Index row = 0; row < set.rows(); ++row) {
+      const int layer = cloud.layer[static_cast<std::size_t>(set.node(row))];
+      if (layer < layers_measured[0] || layer > layers_measured[1]) continue;
+      const double d = a[row] - m.op(op, cloud.points_P[static_cast<std::size_t>(set.node(row))], 3);
+      s += d * d;
+      e.push_back(std::abs(d));
+      out.max_condition = std::max(out.max_condition, set.condition(row));
+    }
+    out.measured = static_cast<Index>(e.size());
+    out.rms.push_back(std::sqrt(s / static_cast<double>(e.size())));
+    std::nth_element(e.begin(), e.begin() + static_cast<std::ptrdiff_t>(e.size() / 2), e.end());
+    out.median.push_back(e[e.size() / 2]);
+  }
+  return out;
+}
+
+}  // namespace grid_test

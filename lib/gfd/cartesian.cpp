@@ -87,4 +87,59 @@ StencilSet central_difference_stencils(const CartesianLattice& lattice,
   return set;
 }
 
+StencilSet lattice_difference_stencils(const CartesianLattice& lattice,
+                                       const std::vector<Index>& nodes) {
+  lattice.validate();
+  const int dim = lattice.dim;
+  const double h = lattice.h;
+  for (int d = 0; d < dim; ++d) {
+    FLAPFSI_CHECK(lattice.n[static_cast<std::size_t>(d)] >= 4, ConfigError,
+                  "lattice_difference_stencils: one-sided second differences need at least 4 "
+                  "nodes in direction {}, got {}",
+                  d, lattice.n[static_cast<std::size_t>(d)]);
+  }
+  const Index stride[3] = {1, lattice.n[0], lattice.n[0] * lattice.n[1]};
+  StencilSet set(dim);
+  set.reserve(static_cast<Index>(nodes.size()), (1 + 3 * dim) * static_cast<Index>(nodes.size()));
+  std::vector<Index> nb;
+  MatX w;
+  for (Index node : nodes) {
+    FLAPFSI_CHECK(node >= 0 && node < lattice.size(), ConfigError,
+                  "lattice_difference_stencils: node {} is outside the lattice of {} nodes", node,
+                  lattice.size());
+    const auto c = lattice.ijk(node);
+    nb.assign(1, node);
+    // offsets (in nodes along direction d) and their first/second-derivative weights
+    w = MatX::Zero(dim + 1, 1 + 3 * dim);
+    Index used = 1;
+    for (int d = 0; d < dim; ++d) {
+      const Index cd = c[static_cast<std::size_t>(d)];
+      const Index nd = lattice.n[static_cast<std::size_t>(d)];
+      int offs[3];
+      double g[4], l[4];  // weights of centre, then the three offsets
+      int m = 0;
+      if (cd > 0 && cd < nd - 1) {
+        offs[0] = -1; offs[1] = 1; m = 2;
+        g[0] = 0.0; g[1] = -0.5 / h; g[2] = 0.5 / h;
+        l[0] = -2.0 / (h * h); l[1] = 1.0 / (h * h); l[2] = 1.0 / (h * h);
+      } else {
+        const int s = cd == 0 ? 1 : -1;  // direction into the lattice
+        offs[0] = s; offs[1] = 2 * s; offs[2] = 3 * s; m = 3;
+        g[0] = s * -1.5 / h; g[1] = s * 2.0 / h; g[2] = s * -0.5 / h; g[3] = 0.0;
+        l[0] = 2.0 / (h * h); l[1] = -5.0 / (h * h); l[2] = 4.0 / (h * h); l[3] = -1.0 / (h * h);
+      }
+      w(d, 0) += g[0];
+      w(dim, 0) += l[0];
+      for (int q = 0; q < m; ++q) {
+        nb.push_back(node + offs[q] * stride[d]);
+        w(d, used) = g[q + 1];
+        w(dim, used) = l[q + 1];
+        ++used;
+      }
+    }
+    set.add_row(node, nb, w.leftCols(used), 1.0);
+  }
+  return set;
+}
+
 }  // namespace flapfsi::gfd

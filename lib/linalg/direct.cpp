@@ -96,6 +96,75 @@ std::vector<double> cholmod(const HostCsr& A, const std::vector<double>& b) {
 
 }  // namespace
 
+SparseLu::SparseLu(const HostCsr& A) : A_(A) {
+  FLAPFSI_CHECK(A.rows == A.cols && A.rows > 0, DimensionError,
+                "SparseLu: expected a non-empty square matrix, got {} x {}", A.rows, A.cols);
+  const int n = static_cast<int>(A_.rows);
+  void* symbolic = nullptr;
+  int status = umfpack_di_symbolic(n, n, A_.rowptr.data(), A_.colind.data(), A_.values.data(),
+                                   &symbolic, nullptr, nullptr);
+  FLAPFSI_CHECK(status == UMFPACK_OK, NumericalError,
+                "UMFPACK symbolic analysis failed (status {}) on a {} x {} matrix with {} nonzeros",
+                status, n, n, A_.nnz());
+  double info[UMFPACK_INFO];
+  status = umfpack_di_numeric(A_.rowptr.data(), A_.colind.data(), A_.values.data(), symbolic,
+                              &numeric_, nullptr, info);
+  umfpack_di_free_symbolic(&symbolic);
+  rcond_ = info[UMFPACK_RCOND];
+  if (status != UMFPACK_OK || !(rcond_ > 1e-13)) {
+    umfpack_di_free_numeric(&numeric_);
+    numeric_ = nullptr;
+    FLAPFSI_THROW(NumericalError,
+                  "SparseLu: UMFPACK could not factor the {} x {} matrix (status {}, reciprocal "
+                  "pivot ratio {:.2e}, expected > 1e-13): it is singular or nearly so. Pin or "
+                  "project a null space before factoring",
+                  n, n, status, rcond_);
+  }
+  const double unit = info[UMFPACK_SIZE_OF_UNIT] > 0.0 ? info[UMFPACK_SIZE_OF_UNIT] : 8.0;
+  memory_bytes_ = static_cast<std::size_t>(info[UMFPACK_NUMERIC_SIZE] * unit) +
+                  A_.values.size() * (sizeof(double) + sizeof(int)) + A_.rowptr.size() * sizeof(int);
+}
+
+SparseLu::~SparseLu() {
+  if (numeric_ != nullptr) umfpack_di_free_numeric(&numeric_);
+}
+
+SparseLu::SparseLu(SparseLu&& other) noexcept
+    : A_(std::move(other.A_)), numeric_(other.numeric_), rcond_(other.rcond_),
+      memory_bytes_(other.memory_bytes_) {
+  other.numeric_ = nullptr;
+}
+
+SparseLu& SparseLu::operator=(SparseLu&& other) noexcept {
+  if (this != &other) {
+    if (numeric_ != nullptr) umfpack_di_free_numeric(&numeric_);
+    A_ = std::move(other.A_);
+    numeric_ = other.numeric_;
+    rcond_ = other.rcond_;
+    memory_bytes_ = other.memory_bytes_;
+    other.numeric_ = nullptr;
+  }
+  return *this;
+}
+
+std::vector<double> SparseLu::solve_system(int sys, const std::vector<double>& b) const {
+  FLAPFSI_CHECK(numeric_ != nullptr, InternalError, "SparseLu: solve on a moved-from factorisation");
+  check_square(A_, b.size());
+  std::vector<double> x(b.size(), 0.0);
+  const int status = umfpack_di_solve(sys, A_.rowptr.data(), A_.colind.data(), A_.values.data(),
+                                      x.data(), b.data(), numeric_, nullptr, nullptr);
+  FLAPFSI_CHECK(status == UMFPACK_OK, NumericalError, "UMFPACK solve failed (status {})", status);
+  return x;
+}
+
+// The CSR arrays are the CSC arrays of Aᵀ, so UMFPACK_At solves with A and UMFPACK_A with Aᵀ.
+std::vector<double> SparseLu::solve(const std::vector<double>& b) const {
+  return solve_system(UMFPACK_At, b);
+}
+std::vector<double> SparseLu::solve_transpose(const std::vector<double>& b) const {
+  return solve_system(UMFPACK_A, b);
+}
+
 std::vector<double> direct_solve_host(const HostCsr& A, const std::vector<double>& b,
                                       DirectMethod method) {
   check_square(A, b.size());

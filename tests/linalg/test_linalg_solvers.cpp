@@ -294,3 +294,24 @@ TEST_CASE("multigrid-preconditioned iteration counts do not grow with refinement
     }
   }
 }
+
+TEST_CASE("SparseLu: one factorisation solves A x = b and A^T x = b, singular matrices refused") {
+  using namespace flapfsi::linalg;
+  const HostCsr A = convection_diffusion(12, 3.0, -2.0);  // non-symmetric
+  const SparseLu lu(A);
+  const std::vector<double> b = make_rhs(A.rows);
+  const std::vector<double> x = lu.solve(b);
+  CHECK(rel_diff(x, direct_solve_host(A, b, DirectMethod::umfpack)) < 1e-12);
+  // Aᵀ y = b: check the residual with the explicit transpose.
+  std::vector<Triplet> t;
+  for (Index i = 0; i < A.rows; ++i)
+    for (int k = A.rowptr[static_cast<std::size_t>(i)]; k < A.rowptr[static_cast<std::size_t>(i) + 1]; ++k)
+      t.push_back({A.colind[static_cast<std::size_t>(k)], i, A.values[static_cast<std::size_t>(k)]});
+  const HostCsr At = csr_from_triplets(A.rows, A.cols, t);
+  const std::vector<double> y = lu.solve_transpose(b);
+  CHECK(rel_diff(At.multiply(y), b) < 1e-12);
+  CHECK(rel_diff(A.multiply(y), b) > 1e-3);  // A is not symmetric: the two solves differ
+  CHECK(lu.memory_bytes() > static_cast<std::size_t>(A.nnz()) * sizeof(double));
+  const HostCsr N = assemble_stencil(StencilGrid::cube(6, 2, Boundary::neumann));
+  CHECK_THROWS_AS(SparseLu(N), flapfsi::NumericalError);
+}

@@ -36,4 +36,12 @@ std::vector<Index> interior_nodes(const CartesianLattice& lattice);
 StencilSet central_difference_stencils(const CartesianLattice& lattice,
                                        const std::vector<Index>& nodes);
 
+/// Second-order differences at any lattice node, boundary nodes included: central where both
+/// neighbours exist in a direction, otherwise one-sided with three (first derivative,
+/// (-3 f0 + 4 f1 - f2) / (2h)) or four (second derivative, (2 f0 - 5 f1 + 4 f2 - f3) / h^2)
+/// nodes into the lattice. Interior rows equal central_difference_stencils. ConfigError for
+/// fewer than 4 nodes in a direction or a node outside the lattice.
+StencilSet lattice_difference_stencils(const CartesianLattice& lattice,
+                                       const std::vector<Index>& nodes);
+
 }  // namespace flapfsi::gfd

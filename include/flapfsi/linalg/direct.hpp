@@ -29,6 +29,37 @@ std::vector<double> direct_solve_host_singular(const HostCsr& A, const std::vect
                                                DirectMethod method, double null_space_tol,
                                                double* rhs_mean = nullptr);
 
+/// A cached UMFPACK LU factorisation of one square matrix: factor once, then solve A x = b
+/// or Aᵀ x = b as often as needed (a fixed-geometry pressure Poisson matrix is factored once
+/// per run). Host only. NumericalError when the matrix is singular (reciprocal pivot ratio
+/// <= 1e-13) or UMFPACK fails.
+class SparseLu {
+ public:
+  explicit SparseLu(const HostCsr& A);
+  ~SparseLu();
+  SparseLu(SparseLu&& other) noexcept;
+  SparseLu& operator=(SparseLu&& other) noexcept;
+  SparseLu(const SparseLu&) = delete;
+  SparseLu& operator=(const SparseLu&) = delete;
+
+  Index rows() const { return A_.rows; }
+  /// UMFPACK's reciprocal pivot ratio (a cheap condition estimate).
+  double rcond() const { return rcond_; }
+  /// x with A x = b.
+  std::vector<double> solve(const std::vector<double>& b) const;
+  /// x with Aᵀ x = b (same factorisation).
+  std::vector<double> solve_transpose(const std::vector<double>& b) const;
+  /// Bytes held by the factors (UMFPACK's own count) and the copy of A.
+  std::size_t memory_bytes() const { return memory_bytes_; }
+
+ private:
+  std::vector<double> solve_system(int sys, const std::vector<double>& b) const;
+  HostCsr A_;
+  void* numeric_ = nullptr;
+  double rcond_ = 0.0;
+  std::size_t memory_bytes_ = 0;
+};
+
 template <class Space = DefaultSpace>
 class DirectSolver final : public LinearSolver<Space> {
  public:

@@ -1,0 +1,47 @@
+// Field and line output of the flow solver: VTK XML unstructured grids (.vtu, one vertex cell
+// per node, ParaView opens them directly) with a .pvd time collection, and values along
+// lattice lines (cavity centrelines).
+#pragma once
+
+#include "flapfsi/flow/flow_grid.hpp"
+#include "flapfsi/flow/projection.hpp"
+
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace flapfsi::flow {
+
+/// Writes the nodes with point data `velocity` (3 components), `pressure`, `divergence`,
+/// `node_type` (NodeOrigin as a number, see to_string) and `boundary` (condition index, -1 for
+/// fluid). IoError-like ConfigError when the file cannot be written.
+void write_vtu(const std::string& path, const ProjectionSolver& solver);
+
+/// A ParaView collection of .vtu files with their times.
+class PvdWriter {
+ public:
+  explicit PvdWriter(std::string path) : path_(std::move(path)) {}
+  /// Records `file` (relative to the .pvd's folder) at time t and rewrites the .pvd.
+  void add(double t, const std::string& file);
+
+ private:
+  std::string path_;
+  std::vector<std::pair<double, std::string>> entries_;
+};
+
+/// Nodes of the background lattice on the line through `point` along `axis` (0, 1, 2),
+/// sorted by that coordinate. ConfigError when the point is not on a lattice line.
+std::vector<Index> lattice_line(const FlowGrid& grid, int axis, const Vec3& point);
+
+/// (coordinate along the line, velocity component) for the nodes of lattice_line.
+std::vector<std::pair<double, double>> sample_line(const ProjectionSolver& solver, int axis,
+                                                   const Vec3& point, int component);
+
+/// Linear interpolation in a sorted (coordinate, value) table; ConfigError outside its range.
+double interpolate(const std::vector<std::pair<double, double>>& table, double coord);
+
+/// CSV with header `header` and one "coord,value" row per entry (coordinates written as given).
+void write_pairs_csv(const std::string& path, const std::string& header,
+                     const std::vector<std::pair<double, double>>& rows);
+
+}  // namespace flapfsi::flow

@@ -1,0 +1,157 @@
+// The ALE incompressible Navier–Stokes projection solver of reference paper §2.2 (eq. 2,
+// 4a–c, STEP 1–3) on a FlowGrid. Nondimensional: Re = U L / ν, velocities in U, lengths in L.
+//
+// One step n → n+1 (docs/method.md "Projection method"):
+// With q = (pⁿ + p^{n+1})/2 the Crank–Nicolson pressure of (4a-b) (solved for directly, so the
+// alternating pressure mode pⁿ⁺¹ = −pⁿ that (4a-c) admit cannot grow), in incremental form
+// q^{n+1/2} = q^{n−1/2} + φ:
+//   STEP 1  u* = uⁿ + Δt/2 [F(u^{n+1}) + F(uⁿ)] − Δt ∇q^{n−1/2},  F(u) = −((u − u^g)·∇)u + ∇²u/Re,
+//           on fluid nodes, with F(u^{n+1}) taken at the latest iterate and its diagonal viscous
+//           part implicit (point-Jacobi), so STEP 1 is a node-wise update;
+//           velocity boundary nodes: u* = u^{n+1} = the boundary value;
+//   STEP 2  ∇²φ = (1/Δt) ∇·u* on fluid nodes; on boundary nodes the condition of
+//           BoundaryCondition (n·∇q from the momentum equation at t^{n+1/2}, n·∇q = 0, or q = 0);
+//   STEP 3  u^{n+1} = u* − Δt ∇φ on fluid nodes;
+// repeated until the largest change of u^{n+1} between two iterations is below the tolerance.
+// With only Neumann pressure conditions the pressure matrix is singular (constants): one fluid
+// node is pinned and the right-hand side is made compatible with the left null vector (the
+// incompatible part, a truncation-size constant, is removed from the fluid rows); the
+// returned pressure has zero mean over the nodes.
+#pragma once
+
+#include "flapfsi/core/error.hpp"
+#include "flapfsi/core/types.hpp"
+#include "flapfsi/flow/flow_grid.hpp"
+#include "flapfsi/linalg/solver.hpp"
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace flapfsi::flow {
+
+/// A run that stops because the numbers went bad: NaN/Inf, a CFL overshoot, a projection
+/// iteration or pressure solve that did not converge. The message names which, the step and
+/// the node (id, position, role).
+class FlowDivergence : public NumericalError {
+ public:
+  FlowDivergence(const std::string& what, const char* file, int line, std::string reason)
+      : NumericalError(what, file, line), reason_(std::move(reason)) {}
+  /// "nan", "cfl", "projection" or "pressure".
+  const std::string& reason() const { return reason_; }
+
+ private:
+  std::string reason_;
+};
+
+struct FlowParams {
+  double reynolds = 100.0;
+  /// Time step; 0 = from cfl and the viscous limit below at the reference velocity.
+  double dt = 0.0;
+  double cfl = 0.5;                ///< Δt ≤ cfl h_min / U (U = max(|u|, reference_velocity))
+  double viscous_limit = 0.0;      ///< Δt ≤ viscous_limit Re h_min² when > 0 (0: no limit)
+  double reference_velocity = 1.0;
+  /// Stop with FlowDivergence when max|u| Δt / h_min exceeds this.
+  double cfl_max = 2.0;
+  int max_iterations = 50;         ///< projection iterations per step
+  double tolerance = 1e-8;         ///< on max|Δu| / max(max|u|, reference_velocity)
+  int momentum_sweeps = 2;         ///< point-Jacobi sweeps of STEP 1 per iteration
+  /// Pressure solver: "direct" (UMFPACK factorisation cached for the run) or any Krylov
+  /// setting of linalg::SolverParams (type bicgstab/gmres, preconditioner none/jacobi).
+  std::string pressure_solver = "direct";
+  linalg::SolverParams krylov = linalg::SolverParams{}.with_type("bicgstab").with_preconditioner("jacobi").with_rtol(1e-10).with_max_iterations(5000);
+  /// "incremental": q^{n+1/2} = q^{n−1/2} + φ — second order in time, but on GFD nodes the
+  /// pressure recursion q ← (I − L⁻¹DG) q amplifies rough modes (measured up to 1.17 per step);
+  /// "total": solve for q^{n+1/2} itself each step — no pressure recursion, stable on GFD nodes,
+  /// but the approximate projection (DG ≠ ∇²) leaves a time error of order Δt h²;
+  /// "auto": incremental on all-Cartesian grids, total when there are GFD fluid nodes.
+  std::string pressure_form = "auto";
+  /// Strength α of a per-step biharmonic filter u −= α h⁴ ∇²∇²u on the fluid GFD nodes
+  /// (meshless and Cartesian interface); 0 = off. GFD operators on scattered nodes leave a few
+  /// rough modes slightly amplified by the projection (|eigenvalue| up to 1.02 per step
+  /// measured); the filter damps them by 1 − α (h²λ)² and changes smooth fields by O(h⁴).
+  double gfd_filter = 0.01;
+  /// β of the composite rows: (1 − β) D·G + β ∇²_GFD.
+  double laplacian_blend = 0.25;
+  /// u* = g + Δt/2 ∇φ on velocity boundaries (instead of u* = g): makes u^{n+1} = u* − Δt/2 ∇φ
+  /// hold on every node at convergence, at the price of more projection iterations.
+  bool boundary_correction = true;
+  /// Extrapolate 2uⁿ − u^{n−1} as the first iterate (fewer iterations).
+  bool extrapolate = true;
+
+  double time_step(double h_min) const;
+  void validate() const;
+};
+
+/// Velocity (dim components) and pressure on every node.
+struct FlowState {
+  double t = 0.0;
+  long step = 0;
+  std::array<VecX, 3> u;  ///< u[c][node]; u[2] is zero in 2-D
+  VecX p;       ///< pressure at t (extrapolated from the two last mid-step pressures)
+  VecX p_half;  ///< the scheme's pressure, q = (pⁿ + p^{n+1})/2, at t − Δt/2
+};
+
+struct StepReport {
+  int iterations = 0;
+  double change = 0.0;              ///< last max|Δu| (relative, see tolerance)
+  int pressure_iterations = 0;      ///< Krylov iterations in this step (0 for direct)
+  double max_divergence = 0.0;      ///< max |∇·u^{n+1}| on fluid nodes
+  double cfl = 0.0;
+  double seconds_momentum = 0.0, seconds_pressure = 0.0, seconds_correct = 0.0;
+};
+
+/// Force and moment of the fluid on one part: ∮ σ·n dA over its surface nodes (n out of the
+/// body), σ = −p I + (∇u + ∇uᵀ)/Re, moment about `about`.
+struct PartLoad {
+  int part = -1;
+  Vec3 force = Vec3::Zero();
+  Vec3 force_pressure = Vec3::Zero();
+  Vec3 force_viscous = Vec3::Zero();
+  Vec3 moment = Vec3::Zero();
+};
+
+class ProjectionSolver {
+ public:
+  ProjectionSolver(FlowGrid grid, FlowParams params);
+  ~ProjectionSolver();
+  ProjectionSolver(ProjectionSolver&&) noexcept;
+  ProjectionSolver& operator=(ProjectionSolver&&) noexcept;
+
+  const FlowGrid& grid() const { return grid_; }
+  const FlowParams& params() const { return params_; }
+  const FlowState& state() const { return state_; }
+  double dt() const { return dt_; }
+
+  /// Sets u (and p, when given) from functions at time t0; boundary nodes get their
+  /// boundary values. The scheme's mid-step pressure starts as p0(x, t0 − Δt/2).
+  void initialise(const VectorField& u0, const ScalarField& p0 = {}, double t0 = 0.0);
+  /// One time step. On FlowDivergence the state is left at the last good step.
+  StepReport step();
+
+  /// Divergence ∇·u on every node (boundary nodes with their one-sided stencils).
+  VecX divergence() const;
+  /// Loads on the parts that have surface nodes, in part order.
+  std::vector<PartLoad> loads(const Vec3& about = Vec3::Zero()) const;
+  /// Bytes held by the solver (grid, stencils, fields, pressure factorisation).
+  std::size_t memory_bytes() const;
+
+ private:
+  struct Pressure;
+  void apply_velocity_boundary(std::array<VecX, 3>& u, double t) const;
+  void convective(const std::array<VecX, 3>& u, std::array<VecX, 3>& out) const;
+  [[noreturn]] void fail(const std::string& reason, const std::string& what, Index node) const;
+
+  FlowGrid grid_;
+  FlowParams params_;
+  FlowState state_;
+  FlowState previous_;
+  std::array<VecX, 3> ug_;  ///< node velocity u^g (zero on a fixed grid)
+  bool have_previous_ = false;
+  double dt_ = 0.0;
+  std::unique_ptr<Pressure> pressure_;
+  std::vector<Index> fluid_, boundary_, dirichlet_, gfd_fluid_;
+};
+
+}  // namespace flapfsi::flow

@@ -1,0 +1,607 @@
+// Projection solver (paper §2.2, STEP 1–3). Host code over Eigen vectors; the pressure
+// system goes to flapfsi::linalg (cached UMFPACK factorisation or a Krylov solver).
+#include "flapfsi/flow/projection.hpp"
+
+#include "flapfsi/linalg/csr_matrix.hpp"
+#include "flapfsi/linalg/direct.hpp"
+#include "flapfsi/linalg/factory.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+namespace flapfsi::flow {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+}  // namespace
+
+double FlowParams::time_step(double h_min) const {
+  if (dt > 0.0) return dt;
+  double d = cfl * h_min / reference_velocity;
+  if (viscous_limit > 0.0) d = std::min(d, viscous_limit * reynolds * h_min * h_min);
+  return d;
+}
+
+void FlowParams::validate() const {
+  FLAPFSI_CHECK(std::isfinite(reynolds) && reynolds > 0.0, ConfigError,
+                "flow: reynolds must be positive, got {}", reynolds);
+  FLAPFSI_CHECK(std::isfinite(dt) && dt >= 0.0, ConfigError,
+                "flow: dt must be >= 0 (0 = from the CFL number), got {}", dt);
+  FLAPFSI_CHECK(cfl > 0.0 && cfl_max > 0.0 && reference_velocity > 0.0, ConfigError,
+                "flow: cfl, cfl_max and reference_velocity must be positive, got {}, {}, {}", cfl,
+                cfl_max, reference_velocity);
+  FLAPFSI_CHECK(viscous_limit >= 0.0, ConfigError, "flow: viscous_limit must be >= 0, got {}",
+                viscous_limit);
+  FLAPFSI_CHECK(max_iterations >= 1 && momentum_sweeps >= 1, ConfigError,
+                "flow: max_iterations and momentum_sweeps must be >= 1, got {} and {}",
+                max_iterations, momentum_sweeps);
+  FLAPFSI_CHECK(tolerance > 0.0, ConfigError, "flow: tolerance must be positive, got {}", tolerance);
+  FLAPFSI_CHECK(pressure_form == "auto" || pressure_form == "total" || pressure_form == "incremental",
+                ConfigError,
+                "flow: pressure_form must be \"auto\", \"total\" or \"incremental\", got \"{}\"",
+                pressure_form);
+  FLAPFSI_CHECK(gfd_filter >= 0.0 && gfd_filter <= 0.03, ConfigError,
+                "flow: gfd_filter must lie in [0, 0.03] (the explicit filter is unstable above about "
+                "2 / 64 = 0.031), got {}",
+                gfd_filter);
+  if (pressure_solver != "direct") {
+    FLAPFSI_CHECK(pressure_solver == "krylov", ConfigError,
+                  "flow: pressure_solver must be \"direct\" or \"krylov\", got \"{}\"", pressure_solver);
+    krylov.validate();
+    FLAPFSI_CHECK(!krylov.is_direct() && krylov.preconditioner != "multigrid", ConfigError,
+                  "flow: the Krylov pressure solver takes type cg/bicgstab/gmres with "
+                  "preconditioner none or jacobi (the hybrid matrix is not a stencil operator); "
+                  "got type \"{}\", preconditioner \"{}\"",
+                  krylov.type, krylov.preconditioner);
+  }
+}
+
+// The pressure system: assembled once (fixed geometry).
+struct ProjectionSolver::Pressure {
+  linalg::HostCsr A;          // rows as assembled (singular when all-Neumann)
+  bool singular = false;
+  Index pin = -1;             // pinned fluid row (singular systems)
+  std::vector<double> left;   // left null vector ℓ, ℓ[pin] = 1
+  double left_dot_fluid = 0.0;
+  std::vector<char> fluid_row;
+  std::unique_ptr<linalg::SparseLu> lu;
+  std::unique_ptr<linalg::CsrMatrix<>> op;
+  std::unique_ptr<linalg::LinearSolver<>> krylov;
+  linalg::Vector<linalg::DefaultSpace> b, x;
+  double last_incompatibility = 0.0;
+
+  std::vector<double> solve(std::vector<double> rhs, const VecX& guess, int* iterations) {
+    const Index n = A.rows;
+    if (singular) {
+      double lb = 0.0;
+      for (Index i = 0; i < n; ++i) lb += left[static_cast<std::size_t>(i)] * rhs[static_cast<std::size_t>(i)];
+      const double c = lb / left_dot_fluid;
+      for (Index i = 0; i < n; ++i)
+        if (fluid_row[static_cast<std::size_t>(i)]) rhs[static_cast<std::size_t>(i)] -= c;
+      last_incompatibility = c;
+      rhs[static_cast<std::size_t>(pin)] = 0.0;
+    }
+    std::vector<double> p;
+    *iterations = 0;
+    if (lu) {
+      p = lu->solve(rhs);
+    } else {
+      auto bh = Kokkos::create_mirror_view(b);
+      auto xh = Kokkos::create_mirror_view(x);
+      for (Index i = 0; i < n; ++i) {
+        bh(i) = rhs[static_cast<std::size_t>(i)];
+        xh(i) = guess[i] - (singular ? guess[pin] : 0.0);
+      }
+      Kokkos::deep_copy(b, bh);
+      Kokkos::deep_copy(x, xh);
+      const linalg::SolveResult r = krylov->solve(*op, b, x);
+      *iterations = r.iterations;
+      if (!r.converged) {
+        FLAPFSI_THROW(NumericalError,
+                      "pressure solve ({}/{}) did not converge: relative residual {:.3e} after {} "
+                      "iterations (rtol {:.1e})",
+                      r.solver, r.preconditioner, r.relative_residual, r.iterations, krylov->params().rtol);
+      }
+      Kokkos::deep_copy(xh, x);
+      p.assign(xh.data(), xh.data() + n);
+    }
+    if (singular) {
+      double mean = 0.0;
+      for (double v : p) mean += v;
+      mean /= static_cast<double>(n);
+      for (double& v : p) v -= mean;
+    }
+    return p;
+  }
+};
+
+ProjectionSolver::ProjectionSolver(FlowGrid grid, FlowParams params)
+    : grid_(std::move(grid)), params_(std::move(params)) {
+  grid_.validate();
+  params_.validate();
+  const Index n = grid_.size();
+  const int dim = grid_.dim;
+  dt_ = params_.time_step(grid_.h_min);
+  for (Index i = 0; i < n; ++i)
+    (grid_.role[static_cast<std::size_t>(i)] == NodeRole::fluid ? fluid_ : boundary_).push_back(i);
+  for (Index i : fluid_) {
+    const NodeOrigin o = grid_.origin[static_cast<std::size_t>(i)];
+    if (o == NodeOrigin::meshless || o == NodeOrigin::cartesian_interface) gfd_fluid_.push_back(i);
+  }
+  for (Index i : boundary_)
+    if (grid_.conditions[static_cast<std::size_t>(grid_.boundary_of[static_cast<std::size_t>(i)])].velocity_dirichlet())
+      dirichlet_.push_back(i);
+  FLAPFSI_CHECK(!fluid_.empty(), ConfigError, "flow: the grid has no fluid nodes");
+  for (int c = 0; c < 3; ++c) state_.u[static_cast<std::size_t>(c)] = VecX::Zero(n);
+  state_.p = VecX::Zero(n);
+  state_.p_half = VecX::Zero(n);
+  ug_ = {VecX::Zero(n), VecX::Zero(n), VecX::Zero(n)};
+
+  // Pressure rows: ∇² on fluid nodes, n·∇ (Neumann) or identity (p = 0) on boundary nodes.
+  pressure_ = std::make_unique<Pressure>();
+  Pressure& P = *pressure_;
+  std::vector<linalg::Triplet> trip;
+  trip.reserve(static_cast<std::size_t>(grid_.stencils.entries()));
+  P.fluid_row.assign(static_cast<std::size_t>(n), 0);
+  const auto ops = gfd::node_operators(dim);
+  bool any_dirichlet = false;
+  for (Index i = 0; i < n; ++i) {
+    const Index m = grid_.stencils.row_size(i);
+    const Index* nb = grid_.stencils.neighbours(i);
+    if (grid_.role[static_cast<std::size_t>(i)] == NodeRole::fluid) {
+      P.fluid_row[static_cast<std::size_t>(i)] = 1;
+      const double* w = grid_.stencils.weights(i, gfd::Operator::laplacian);
+      for (Index j = 0; j < m; ++j) trip.push_back({i, nb[j], w[j]});
+      continue;
+    }
+    const BoundaryCondition& bc = grid_.conditions[static_cast<std::size_t>(grid_.boundary_of[static_cast<std::size_t>(i)])];
+    if (bc.pressure_dirichlet()) {
+      trip.push_back({i, i, 1.0});
+      any_dirichlet = true;
+      continue;
+    }
+    const Vec3& nrm = grid_.normal[static_cast<std::size_t>(i)];
+    for (int c = 0; c < dim; ++c) {
+      const double* w = grid_.stencils.weights(i, ops[static_cast<std::size_t>(c)]);
+      for (Index j = 0; j < m; ++j) trip.push_back({i, nb[j], nrm[c] * w[j]});
+    }
+  }
+  P.A = linalg::csr_from_triplets(n, n, trip);
+  P.singular = !any_dirichlet;
+  linalg::HostCsr Ahat = P.A;
+  if (P.singular) {
+    // Pin the fluid node nearest the centroid of the fluid nodes.
+    Vec3 centroid = Vec3::Zero();
+    for (Index i : fluid_) centroid += grid_.x[static_cast<std::size_t>(i)];
+    centroid /= static_cast<double>(fluid_.size());
+    double best = std::numeric_limits<double>::infinity();
+    for (Index i : fluid_) {
+      const double d = (grid_.x[static_cast<std::size_t>(i)] - centroid).squaredNorm();
+      if (d < best) { best = d; P.pin = i; }
+    }
+    std::vector<linalg::Triplet> t2;
+    t2.reserve(trip.size());
+    for (const auto& t : trip)
+      if (t.row != P.pin) t2.push_back(t);
+    t2.push_back({P.pin, P.pin, 1.0});
+    Ahat = linalg::csr_from_triplets(n, n, t2);
+  }
+  // rhs of the left-null-vector system: r_j = -A(pin, j), j != pin.
+  std::vector<double> r(static_cast<std::size_t>(n), 0.0);
+  if (P.singular) {
+    for (int k = P.A.rowptr[static_cast<std::size_t>(P.pin)]; k < P.A.rowptr[static_cast<std::size_t>(P.pin) + 1]; ++k) {
+      const int j = P.A.colind[static_cast<std::size_t>(k)];
+      if (j != P.pin) r[static_cast<std::size_t>(j)] = -P.A.values[static_cast<std::size_t>(k)];
+    }
+  }
+  if (params_.pressure_solver == "direct") {
+    P.lu = std::make_unique<linalg::SparseLu>(Ahat);
+    if (P.singular) P.left = P.lu->solve_transpose(r);
+  } else {
+    P.op = std::make_unique<linalg::CsrMatrix<>>(Ahat);
+    linalg::SolverParams kp = params_.krylov;
+    kp.null_space = "none";
+    P.krylov = linalg::make_solver<>(kp);
+    P.b = linalg::Vector<linalg::DefaultSpace>("flapfsi::flow::pressure_b", static_cast<std::size_t>(n));
+    P.x = linalg::Vector<linalg::DefaultSpace>("flapfsi::flow::pressure_x", static_cast<std::size_t>(n));
+    if (P.singular) {
+      // ℓ from Âᵀ ℓ = r, by the same Krylov method on the transposed matrix.
+      std::vector<linalg::Triplet> tt;
+      for (Index i = 0; i < n; ++i)
+        for (int k = Ahat.rowptr[static_cast<std::size_t>(i)]; k < Ahat.rowptr[static_cast<std::size_t>(i) + 1]; ++k)
+          tt.push_back({Ahat.colind[static_cast<std::size_t>(k)], i, Ahat.values[static_cast<std::size_t>(k)]});
+      linalg::CsrMatrix<> At(n, tt);
+      linalg::SolverParams lp = kp;
+      lp.rtol = 1e-12;
+      auto s = linalg::make_solver<>(lp);
+      linalg::Vector<linalg::DefaultSpace> rb("flapfsi::flow::left_rhs", static_cast<std::size_t>(n));
+      linalg::Vector<linalg::DefaultSpace> lx("flapfsi::flow::left_x", static_cast<std::size_t>(n));
+      auto rh = Kokkos::create_mirror_view(rb);
+      for (Index i = 0; i < n; ++i) rh(i) = r[static_cast<std::size_t>(i)];
+      Kokkos::deep_copy(rb, rh);
+      const linalg::SolveResult res = s->solve(At, rb, lx);
+      FLAPFSI_CHECK(res.converged, NumericalError,
+                    "flow: the left null vector of the pressure matrix (transposed solve) did not "
+                    "converge: relative residual {:.3e} after {} iterations; use pressure_solver = "
+                    "\"direct\" or more iterations",
+                    res.relative_residual, res.iterations);
+      auto lh = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), lx);
+      P.left.assign(lh.data(), lh.data() + n);
+    }
+  }
+  if (P.singular) {
+    P.left[static_cast<std::size_t>(P.pin)] = 1.0;
+    for (Index i : fluid_) P.left_dot_fluid += P.left[static_cast<std::size_t>(i)];
+    FLAPFSI_CHECK(std::abs(P.left_dot_fluid) > 1e-300, NumericalError,
+                  "flow: the left null vector of the pressure matrix is orthogonal to the fluid "
+                  "rows; the pressure system cannot be made compatible");
+  }
+}
+
+ProjectionSolver::~ProjectionSolver() = default;
+ProjectionSolver::ProjectionSolver(ProjectionSolver&&) noexcept = default;
+ProjectionSolver& ProjectionSolver::operator=(ProjectionSolver&&) noexcept = default;
+
+void ProjectionSolver::fail(const std::string& reason, const std::string& what, Index node) const {
+  std::string where;
+  if (node >= 0 && node < grid_.size()) {
+    const Vec3& x = grid_.x[static_cast<std::size_t>(node)];
+    where = fmt::format(" at node {} ({}, x = ({:.4g}, {:.4g}, {:.4g}))", node,
+                        to_string(grid_.origin[static_cast<std::size_t>(node)]), x.x(), x.y(), x.z());
+  }
+  throw FlowDivergence(fmt::format("flow diverged at step {} (t = {:.6g} -> {:.6g}): {}{}. The state "
+                                   "of the last good step is kept",
+                                   state_.step + 1, state_.t, state_.t + dt_, what, where),
+                       __FILE__, __LINE__, reason);
+}
+
+void ProjectionSolver::apply_velocity_boundary(std::array<VecX, 3>& u, double t) const {
+  const int dim = grid_.dim;
+  const auto ops = gfd::node_operators(dim);
+  // Dirichlet first, then the zero-normal-gradient nodes (which may use Dirichlet values).
+  for (int pass = 0; pass < 2; ++pass) {
+    for (Index i : boundary_) {
+      const auto si = static_cast<std::size_t>(i);
+      const BoundaryCondition& bc = grid_.conditions[static_cast<std::size_t>(grid_.boundary_of[si])];
+      if (pass == 0 && bc.velocity_dirichlet()) {
+        Vec3 v = Vec3::Zero();
+        if (bc.type == "no_slip") v = Vec3(ug_[0][i], ug_[1][i], ug_[2][i]);
+        else if (bc.type == "moving_wall") v = bc.velocity;
+        else v = bc.field(grid_.x[si], t);
+        for (int c = 0; c < dim; ++c) u[static_cast<std::size_t>(c)][i] = v[c];
+      } else if (pass == 1 && !bc.velocity_dirichlet()) {
+        // n·∇u = 0: u_i = −Σ_{j≠i} W_ij u_j / W_ii, W = Σ_c n_c d_c.
+        const Index m = grid_.stencils.row_size(i);
+        const Index* nb = grid_.stencils.neighbours(i);
+        const Vec3& nrm = grid_.normal[si];
+        for (int a = 0; a < dim; ++a) {
+          double wii = 0.0, s = 0.0;
+          for (int c = 0; c < dim; ++c) {
+            const double* w = grid_.stencils.weights(i, ops[static_cast<std::size_t>(c)]);
+            wii += nrm[c] * w[0];
+            for (Index j = 1; j < m; ++j) s += nrm[c] * w[j] * u[static_cast<std::size_t>(a)][nb[j]];
+          }
+          u[static_cast<std::size_t>(a)][i] = -s / wii;
+        }
+      }
+    }
+  }
+}
+
+// out_a = −((u − u^g)·∇) u_a on every node.
+void ProjectionSolver::convective(const std::array<VecX, 3>& u, std::array<VecX, 3>& out) const {
+  const int dim = grid_.dim;
+  const auto ops = gfd::node_operators(dim);
+  for (int a = 0; a < dim; ++a) out[static_cast<std::size_t>(a)] = VecX::Zero(grid_.size());
+  for (int c = 0; c < dim; ++c) {
+    const VecX adv = u[static_cast<std::size_t>(c)] - ug_[static_cast<std::size_t>(c)];
+    for (int a = 0; a < dim; ++a) {
+      out[static_cast<std::size_t>(a)] -=
+          adv.cwiseProduct(grid_.stencils.apply(ops[static_cast<std::size_t>(c)], u[static_cast<std::size_t>(a)]));
+    }
+  }
+}
+
+void ProjectionSolver::initialise(const VectorField& u0, const ScalarField& p0, double t0) {
+  FLAPFSI_CHECK(static_cast<bool>(u0), ConfigError, "flow: initialise needs a velocity field");
+  const Index n = grid_.size();
+  // The state at t0 and, from the same functions, the one a step earlier: the scheme's
+  // extrapolations (boundary pressure data, first iterate) then start at second order when the
+  // fields are a known time-dependent solution, and reduce to a constant start otherwise.
+  auto fill = [&](FlowState& s, double t) {
+    for (int c = 0; c < 3; ++c) s.u[static_cast<std::size_t>(c)] = VecX::Zero(n);
+    s.p = VecX::Zero(n);
+    s.p_half = VecX::Zero(n);
+    for (Index i = 0; i < n; ++i) {
+      const Vec3& x = grid_.x[static_cast<std::size_t>(i)];
+      const Vec3 v = u0(x, t);
+      for (int c = 0; c < grid_.dim; ++c) s.u[static_cast<std::size_t>(c)][i] = v[c];
+      s.p[i] = p0 ? p0(x, t) : 0.0;
+      s.p_half[i] = p0 ? p0(x, t - 0.5 * dt_) : 0.0;
+    }
+    s.t = t;
+    s.step = 0;
+    apply_velocity_boundary(s.u, t);
+  };
+  fill(previous_, t0 - dt_);
+  fill(state_, t0);
+  have_previous_ = true;
+}
+
+StepReport ProjectionSolver::step() {
+  const int dim = grid_.dim;
+  const Index n = grid_.size();
+  const double dt = dt_;
+  const double nu = 1.0 / params_.reynolds;
+  const double t1 = state_.t + dt;
+  const auto ops = gfd::node_operators(dim);
+  const gfd::Operator lap = gfd::Operator::laplacian;
+  const bool incremental = params_.pressure_form == "incremental" ||
+                           (params_.pressure_form == "auto" && gfd_fluid_.empty());
+  StepReport rep;
+  auto t_start = Clock::now();
+
+  // (4a-c) for the Crank–Nicolson pressure q = (pⁿ + p^{n+1})/2 = p^{n+1/2}, in incremental
+  // form q^{n+1/2} = q^{n−1/2} + φ (docs/method.md "Projection method" says why).
+  // Explicit part: base = uⁿ + Δt/2 F(uⁿ) − Δt ∇q^{n−1/2} on fluid nodes.
+  std::array<VecX, 3> base, conv, gpn;
+  convective(state_.u, conv);
+  for (int a = 0; a < dim; ++a) {
+    const auto sa = static_cast<std::size_t>(a);
+    gpn[sa] = grid_.stencils.apply(ops[sa], state_.p_half);
+    base[sa] = state_.u[sa] + 0.5 * dt * (conv[sa] + nu * grid_.stencils.apply(lap, state_.u[sa]));
+    if (incremental) base[sa] -= dt * gpn[sa];
+    if (params_.gfd_filter > 0.0 && !gfd_fluid_.empty()) {
+      // Biharmonic filter on GFD nodes: u −= α h⁴ ∇²∇²u per step (see FlowParams::gfd_filter).
+      const VecX l2 = grid_.stencils.apply(lap, grid_.stencils.apply(lap, state_.u[sa]));
+      const double c = params_.gfd_filter * std::pow(grid_.h, 4);
+      for (Index i : gfd_fluid_) base[sa][i] -= c * l2[i];
+    }
+  }
+  VecX diag(n);
+  for (Index i = 0; i < n; ++i) diag[i] = grid_.stencils.weights(i, lap)[0];
+
+  // First iterate.
+  std::array<VecX, 3> u = state_.u;
+  if (params_.extrapolate && have_previous_) {
+    for (int a = 0; a < dim; ++a)
+      u[static_cast<std::size_t>(a)] = 2.0 * state_.u[static_cast<std::size_t>(a)] - previous_.u[static_cast<std::size_t>(a)];
+  }
+  apply_velocity_boundary(u, t1);
+  VecX phi = VecX::Zero(n);
+  if (!incremental) phi = state_.p_half;
+  else if (params_.extrapolate && have_previous_) phi = state_.p_half - previous_.p_half;
+  std::array<VecX, 3> gp, ustar, unew;
+  rep.seconds_momentum += seconds_since(t_start);
+
+  bool converged = false;
+  Index worst = -1;
+  bool bc_terms_ready = false;
+  std::array<VecX, 3> bc_terms;
+  for (int it = 0; it < params_.max_iterations; ++it) {
+    auto t0 = Clock::now();
+    for (int a = 0; a < dim; ++a) gp[static_cast<std::size_t>(a)] = grid_.stencils.apply(ops[static_cast<std::size_t>(a)], phi);
+    // STEP 1: point-Jacobi sweeps of the Crank–Nicolson momentum equation.
+    std::array<VecX, 3> ut = u;
+    for (int sweep = 0; sweep < params_.momentum_sweeps; ++sweep) {
+      convective(ut, conv);
+      for (int a = 0; a < dim; ++a) {
+        const auto sa = static_cast<std::size_t>(a);
+        const VecX lu = grid_.stencils.apply(lap, ut[sa]);
+        ustar[sa] = ut[sa];
+        for (Index i : fluid_) {
+          const double num = base[sa][i] + 0.5 * dt * (conv[sa][i] + nu * (lu[i] - diag[i] * ut[sa][i]) -
+                                                       nu * diag[i] * dt * gp[sa][i]);
+          ustar[sa][i] = num / (1.0 - 0.5 * dt * nu * diag[i]);
+        }
+      }
+      apply_velocity_boundary(ustar, t1);
+      // u* on velocity boundaries: g + Δt/2 ∇p^k, so that u^{n+1} = u* − Δt/2 ∇p^{n+1} holds on
+      // every node once the iteration has converged (Kim & Moin 1985). With u* = g there (the
+      // paper's STEP 1 read literally) D u* carries an O(Δt/h) source next to the boundary and
+      // the scheme drops to first order in time.
+      if (params_.boundary_correction) for (Index i : dirichlet_)
+        for (int a = 0; a < dim; ++a) ustar[static_cast<std::size_t>(a)][i] += dt * gp[static_cast<std::size_t>(a)][i];
+      for (int a = 0; a < dim; ++a) {
+        const auto sa = static_cast<std::size_t>(a);
+        ut[sa] = ustar[sa];
+        for (Index i : fluid_) ut[sa][i] -= dt * gp[sa][i];
+      }
+      apply_velocity_boundary(ut, t1);
+    }
+    rep.seconds_momentum += seconds_since(t0);
+
+    // STEP 2: pressure Poisson.
+    t0 = Clock::now();
+    std::vector<double> rhs(static_cast<std::size_t>(n), 0.0);
+    {
+      VecX div = VecX::Zero(n);
+      for (int c = 0; c < dim; ++c) div += grid_.stencils.apply(ops[static_cast<std::size_t>(c)], ustar[static_cast<std::size_t>(c)]);
+      for (Index i : fluid_) rhs[static_cast<std::size_t>(i)] = div[i] / dt;
+      // Momentum-equation Neumann data on velocity boundaries at t^{n+1/2}. The convective and
+      // viscous terms are extrapolated from the last two steps (3/2 F^n − 1/2 F^{n−1}, second
+      // order): taken from the current iterate they feed the pressure back into its own
+      // boundary data with a gain of about nu dt / h^2, which stalls the iteration on fine grids.
+      if (!bc_terms_ready) {
+        bc_terms_ready = true;
+        const bool need = std::any_of(boundary_.begin(), boundary_.end(), [&](Index i) {
+          return grid_.conditions[static_cast<std::size_t>(grid_.boundary_of[static_cast<std::size_t>(i)])].velocity_dirichlet();
+        });
+        if (need) {
+          auto terms = [&](const std::array<VecX, 3>& v, std::array<VecX, 3>& out) {
+            convective(v, out);
+            for (int a = 0; a < dim; ++a)
+              out[static_cast<std::size_t>(a)] += nu * grid_.stencils.apply(lap, v[static_cast<std::size_t>(a)]);
+          };
+          terms(state_.u, bc_terms);
+          if (have_previous_) {
+            std::array<VecX, 3> old;
+            terms(previous_.u, old);
+            for (int a = 0; a < dim; ++a)
+              bc_terms[static_cast<std::size_t>(a)] = 1.5 * bc_terms[static_cast<std::size_t>(a)] - 0.5 * old[static_cast<std::size_t>(a)];
+          }
+        }
+      }
+      for (Index i : boundary_) {
+        const auto si = static_cast<std::size_t>(i);
+        const auto& bc = grid_.conditions[static_cast<std::size_t>(grid_.boundary_of[si])];
+        // Increment data: φ = −pⁿ (p = 0 on outflow), n·∇φ = g − n·∇pⁿ on Neumann rows.
+        double npn = 0.0;
+        if (incremental)
+          for (int a = 0; a < dim; ++a) npn += grid_.normal[si][a] * gpn[static_cast<std::size_t>(a)][i];
+        if (bc.pressure_dirichlet()) {
+          rhs[si] = incremental ? -state_.p_half[i] : 0.0;
+          continue;
+        }
+        if (!bc.velocity_dirichlet()) {  // far field: n·∇p = 0
+          rhs[si] = -npn;
+          continue;
+        }
+        Vec3 dudt = Vec3::Zero();
+        if (bc.type == "velocity") {
+          dudt = bc.field_dt ? bc.field_dt(grid_.x[si], state_.t + 0.5 * dt)
+                             : (bc.field(grid_.x[si], t1) - bc.field(grid_.x[si], state_.t)) / dt;
+        }
+        double g = 0.0;
+        for (int a = 0; a < dim; ++a)
+          g += grid_.normal[si][a] * (-dudt[a] + bc_terms[static_cast<std::size_t>(a)][i]);
+        rhs[si] = g - npn;
+      }
+    }
+    VecX phinew(n);
+    try {
+      int kit = 0;
+      const std::vector<double> pv = pressure_->solve(std::move(rhs), phi, &kit);
+      rep.pressure_iterations += kit;
+      for (Index i = 0; i < n; ++i) phinew[i] = pv[static_cast<std::size_t>(i)];
+    } catch (const NumericalError& e) {
+      fail("pressure", e.message(), -1);
+    }
+    rep.seconds_pressure += seconds_since(t0);
+
+    // STEP 3: correction.
+    t0 = Clock::now();
+    for (int a = 0; a < dim; ++a) {
+      const auto sa = static_cast<std::size_t>(a);
+      const VecX g = grid_.stencils.apply(ops[sa], phinew);
+      unew[sa] = ustar[sa];
+      for (Index i : fluid_) unew[sa][i] -= dt * g[i];
+    }
+    apply_velocity_boundary(unew, t1);
+    double change = 0.0, umax = 0.0;
+    worst = -1;
+    for (int a = 0; a < dim; ++a) {
+      const auto sa = static_cast<std::size_t>(a);
+      for (Index i = 0; i < n; ++i) {
+        const double d = std::abs(unew[sa][i] - u[sa][i]);
+        if (!(d <= change)) { change = d; worst = i; }
+        umax = std::max(umax, std::abs(unew[sa][i]));
+      }
+    }
+    if (!std::isfinite(change)) fail("nan", "a velocity became NaN or infinite", worst);
+    change /= std::max(umax, params_.reference_velocity);
+    for (int a = 0; a < dim; ++a) u[static_cast<std::size_t>(a)] = unew[static_cast<std::size_t>(a)];
+    phi = phinew;
+    rep.iterations = it + 1;
+    rep.change = change;
+    rep.seconds_correct += seconds_since(t0);
+    if (change < params_.tolerance) {
+      converged = true;
+      break;
+    }
+  }
+  if (!converged) {
+    fail("projection",
+         fmt::format("the projection iteration did not converge in {} iterations (last change "
+                     "{:.3e}, tolerance {:.1e}); reduce dt or the CFL number",
+                     params_.max_iterations, rep.change, params_.tolerance),
+         worst);
+  }
+  const VecX p_half = incremental ? VecX(state_.p_half + phi) : phi;
+  const VecX p = p_half + 0.5 * (p_half - state_.p_half);  // extrapolated to t^{n+1}
+  // Blow-up checks before the step is accepted.
+  double umax = 0.0;
+  Index at = -1;
+  for (Index i = 0; i < n; ++i) {
+    double s = 0.0;
+    for (int a = 0; a < dim; ++a) s += u[static_cast<std::size_t>(a)][i] * u[static_cast<std::size_t>(a)][i];
+    if (!std::isfinite(s) || !std::isfinite(p[i])) fail("nan", "a velocity or pressure became NaN or infinite", i);
+    if (s > umax * umax) { umax = std::sqrt(s); at = i; }
+  }
+  rep.cfl = umax * dt / grid_.h_min;
+  if (rep.cfl > params_.cfl_max) {
+    fail("cfl", fmt::format("the CFL number max|u| dt / h_min = {:.3g} exceeds cfl_max = {:.3g} "
+                            "(|u| = {:.4g}, dt = {:.4g}, h_min = {:.4g}); reduce dt",
+                            rep.cfl, params_.cfl_max, umax, dt, grid_.h_min),
+         at);
+  }
+  previous_ = state_;
+  have_previous_ = true;
+  state_.u = u;
+  state_.p = p;
+  state_.p_half = p_half;
+  state_.t = t1;
+  ++state_.step;
+  const VecX div = divergence();
+  for (Index i : fluid_) rep.max_divergence = std::max(rep.max_divergence, std::abs(div[i]));
+  return rep;
+}
+
+VecX ProjectionSolver::divergence() const {
+  const auto ops = gfd::node_operators(grid_.dim);
+  VecX d = VecX::Zero(grid_.size());
+  for (int c = 0; c < grid_.dim; ++c) d += grid_.stencils.apply(ops[static_cast<std::size_t>(c)], state_.u[static_cast<std::size_t>(c)]);
+  return d;
+}
+
+std::vector<PartLoad> ProjectionSolver::loads(const Vec3& about) const {
+  const int dim = grid_.dim;
+  const double nu = 1.0 / params_.reynolds;
+  const auto ops = gfd::node_operators(dim);
+  std::vector<PartLoad> out;
+  for (Index i = 0; i < grid_.size(); ++i) {
+    const auto si = static_cast<std::size_t>(i);
+    const int part = grid_.part[si];
+    if (part < 0) continue;
+    auto it = std::find_if(out.begin(), out.end(), [&](const PartLoad& l) { return l.part == part; });
+    if (it == out.end()) {
+      out.push_back(PartLoad{});
+      out.back().part = part;
+      it = out.end() - 1;
+    }
+    Mat3 G = Mat3::Zero();  // G(a, c) = d u_a / d x_c
+    for (int a = 0; a < dim; ++a)
+      for (int c = 0; c < dim; ++c)
+        G(a, c) = grid_.stencils.apply(i, ops[static_cast<std::size_t>(c)], state_.u[static_cast<std::size_t>(a)]);
+    const Vec3 n_body = -grid_.normal[si];  // out of the body into the fluid
+    const double w = grid_.surface_weight[si];
+    const Vec3 fp = -state_.p[i] * n_body * w;
+    const Vec3 fv = nu * (G + G.transpose()) * n_body * w;
+    it->force_pressure += fp;
+    it->force_viscous += fv;
+    it->force += fp + fv;
+    it->moment += (grid_.x[si] - about).cross(fp + fv);
+  }
+  std::sort(out.begin(), out.end(), [](const PartLoad& a, const PartLoad& b) { return a.part < b.part; });
+  return out;
+}
+
+std::size_t ProjectionSolver::memory_bytes() const {
+  const std::size_t n = static_cast<std::size_t>(grid_.size());
+  std::size_t b = grid_.stencils.memory_bytes();
+  b += n * (sizeof(Vec3) * 2 + sizeof(NodeRole) + sizeof(NodeOrigin) + 2 * sizeof(int) + sizeof(double) + sizeof(Index));
+  b += n * sizeof(double) * (3 * 3 + 2);  // u, u^g, previous u (3 each in 3-D), p, previous p
+  const Pressure& P = *pressure_;
+  b += P.A.values.size() * (sizeof(double) + sizeof(int)) + P.A.rowptr.size() * sizeof(int);
+  if (P.lu) b += P.lu->memory_bytes();
+  b += P.left.size() * sizeof(double);
+  return b;
+}
+
+}  // namespace flapfsi::flow

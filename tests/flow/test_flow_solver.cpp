@@ -1,0 +1,136 @@
+// Flow solver contracts: bad input rejected with a clear error, a diverging step stops with a
+// FlowDivergence and keeps the last good state, Krylov and direct pressure solves agree, the
+// singular all-Neumann pressure has zero mean, field output is a readable VTK file.
+#include "catch.hpp"
+#include "flow_cavity_util.hpp"
+#include "flow_test_util.hpp"
+
+#include "flapfsi/flow/output.hpp"
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+using namespace flapfsi;
+using namespace flapfsi::flow;
+using flapfsi_test::contains;
+
+TEST_CASE("bad flow input gets a clear error") {
+  BoxSpec box = flapfsi_test::cavity_box(8);
+  box.faces[0].type = "slip";
+  try {
+    make_box_grid(box);
+    FAIL("expected ConfigError");
+  } catch (const ConfigError& e) {
+    CHECK_THAT(std::string(e.what()), contains("unknown type \"slip\""));
+    CHECK_THAT(std::string(e.what()), contains("no_slip, moving_wall, velocity, outflow, far_field"));
+  }
+  BoxSpec odd = flapfsi_test::cavity_box(8);
+  odd.hi = Vec3(1.05, 1.0, 0.0);
+  CHECK_THROWS_AS(make_box_grid(odd), ConfigError);
+  FlowParams p;
+  p.reynolds = -1.0;
+  CHECK_THROWS_AS(p.validate(), ConfigError);
+  p = FlowParams{};
+  p.pressure_solver = "cg_magic";
+  CHECK_THROWS_AS(p.validate(), ConfigError);
+  MeshlessPatch near_wall;
+  near_wall.centre = Vec3(0.1, 0.5, 0.0);
+  near_wall.radius = 0.3;
+  CHECK_THROWS_AS(make_box_grid(flapfsi_test::cavity_box(16), std::vector<MeshlessPatch>{near_wall},
+                                default_flow_stencil_options(2)),
+                  ConfigError);
+}
+
+TEST_CASE("a diverging step stops with FlowDivergence and keeps the last good state") {
+  FlowParams prm;
+  prm.reynolds = 1e4;
+  prm.dt = 0.02;
+  prm.max_iterations = 8;
+  prm.cfl_max = 1e9;
+  ProjectionSolver s(make_box_grid(flapfsi_test::cavity_box(32)), prm);
+  s.initialise([](const Vec3&, double) { return Vec3::Zero(); });
+  s.step();
+  const FlowState good = s.state();
+  // Far too large a step for the fixed-point iteration: the lid speed times dt is 20 cells.
+  FlowParams bad = prm;
+  bad.dt = 0.6;
+  ProjectionSolver t(make_box_grid(flapfsi_test::cavity_box(32)), bad);
+  t.initialise([](const Vec3&, double) { return Vec3::Zero(); });
+  bool threw = false;
+  try {
+    for (int k = 0; k < 20; ++k) t.step();
+  } catch (const FlowDivergence& e) {
+    threw = true;
+    CHECK((e.reason() == "projection" || e.reason() == "nan" || e.reason() == "cfl"));
+    CHECK_THAT(std::string(e.what()), contains("at step"));
+    CHECK_THAT(std::string(e.what()), contains("at node"));
+    CHECK(std::isfinite(t.state().u[0].cwiseAbs().maxCoeff()));
+  }
+  CHECK(threw);
+  // The CFL guard.
+  FlowParams cfl = prm;
+  cfl.dt = 0.2;
+  cfl.cfl_max = 1.0;
+  cfl.max_iterations = 200;
+  ProjectionSolver c(make_box_grid(flapfsi_test::cavity_box(16)), cfl);
+  c.initialise([](const Vec3&, double) { return Vec3::Zero(); });
+  const long before = c.state().step;
+  try {
+    c.step();
+    FAIL("expected a CFL stop");
+  } catch (const FlowDivergence& e) {
+    CHECK(e.reason() == "cfl");
+    CHECK_THAT(std::string(e.what()), contains("exceeds cfl_max"));
+  }
+  CHECK(c.state().step == before);
+  CHECK(good.step == 1);
+}
+
+TEST_CASE("Krylov and direct pressure solves agree; the singular pressure has zero mean") {
+  const flapfsi_test::TaylorGreen tg;
+  FlowParams prm;
+  prm.tolerance = 1e-12;
+  prm.max_iterations = 100;
+  MeshlessPatch patch;
+  patch.centre = Vec3(0.3 + 0.5 * M_PI, 0.3 + 0.5 * M_PI, 0.0);
+  patch.radius = 0.8;
+  const FlowGrid g = make_box_grid(flapfsi_test::taylor_green_box(tg, 16), std::vector<MeshlessPatch>{patch},
+                                   default_flow_stencil_options(2));
+  FlowState direct, krylov;
+  flapfsi_test::taylor_green_error(g, tg, 0.2, 4, prm, &direct);
+  FlowParams kp = prm;
+  kp.pressure_solver = "krylov";
+  kp.krylov.with_type("gmres").with_restart(80).with_rtol(1e-13).with_max_iterations(4000);
+  flapfsi_test::taylor_green_error(g, tg, 0.2, 4, kp, &krylov);
+  const double du = (direct.u[0] - krylov.u[0]).cwiseAbs().maxCoeff();
+  const double dp = (direct.p - krylov.p).cwiseAbs().maxCoeff();
+  std::printf("krylov vs direct: max |du| %.2e, max |dp| %.2e\n", du, dp);
+  CHECK(du < 1e-8);
+  CHECK(dp < 1e-7);
+  CHECK(std::abs(direct.p.mean()) < 1e-12);
+}
+
+TEST_CASE("field output: a VTK unstructured grid with velocity, pressure and node type") {
+  ProjectionSolver s(make_box_grid(flapfsi_test::cavity_box(8)), FlowParams{});
+  s.initialise([](const Vec3&, double) { return Vec3::Zero(); });
+  s.step();
+  const std::string path = "test_flow_field.vtu";
+  write_vtu(path, s);
+  std::ifstream f(path);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const std::string text = ss.str();
+  CHECK_THAT(std::string(text), contains("NumberOfPoints=\"81\""));
+  CHECK_THAT(std::string(text), contains("Name=\"velocity\""));
+  CHECK_THAT(std::string(text), contains("Name=\"node_type\""));
+  CHECK_THAT(std::string(text), contains("</VTKFile>"));
+  std::remove(path.c_str());
+  PvdWriter pvd("test_flow.pvd");
+  pvd.add(0.5, "a.vtu");
+  std::ifstream g("test_flow.pvd");
+  std::stringstream gs;
+  gs << g.rdbuf();
+  CHECK_THAT(std::string(gs.str()), contains("timestep=\"0.5\" file=\"a.vtu\""));
+  std::remove("test_flow.pvd");
+}

@@ -391,9 +391,17 @@ FlowGrid make_box_grid(const BoxSpec& box, const std::vector<CircleBody>& bodies
                          : static_cast<Index>(std::ceil(2.0 * kPi * body.radius / (0.5 * h)));
     FLAPFSI_CHECK(ns >= 8, ConfigError, "circular body: need at least 8 surface nodes, got {}", ns);
     const double ds = 2.0 * kPi * body.radius / static_cast<double>(ns);
-    const double first = body.first_layer > 0.0 ? body.first_layer : 0.25 * ds;
+    const double first = body.first_layer > 0.0 ? body.first_layer : 0.8 * ds;
     FLAPFSI_CHECK(first < h, ConfigError,
                   "circular body: first layer distance {} must be below the Cartesian spacing {}", first, h);
+    // Thin first layers (tangential spacing / layer distance above about 1.5) make the GFD
+    // projection unstable on that layer (step eigenvalues 1.3 at ds/first = 1.7, 12.8 at 4,
+    // measured on a 2-D cylinder): refuse them instead of diverging later.
+    FLAPFSI_CHECK(first >= 0.7 * ds, ConfigError,
+                  "circular body: first layer distance {} is below 0.7 times the surface node spacing "
+                  "{} ({} nodes on the circle); such anisotropic layers make the GFD projection "
+                  "unstable. Use first_layer >= {:.4g} or more surface nodes (surface_nodes >= {})",
+                  first, ds, ns, 0.7 * ds, static_cast<Index>(std::ceil(2.0 * kPi * body.radius * 0.7 / first)));
     // d_k - d_{k-1} = first q^{k-1}, with the last spacing about h.
     const double q = body.layers > 1 ? std::pow(h / first, 1.0 / (body.layers - 1)) : 1.0;
     std::vector<double> d(static_cast<std::size_t>(body.layers) + 1, 0.0);

@@ -2,6 +2,8 @@
 // system goes to flapfsi::linalg (cached UMFPACK factorisation or a Krylov solver).
 #include "flapfsi/flow/projection.hpp"
 
+#include "flapfsi/core/kokkos_runtime.hpp"
+#include "flapfsi/core/log.hpp"
 #include "flapfsi/linalg/csr_matrix.hpp"
 #include "flapfsi/linalg/direct.hpp"
 #include "flapfsi/linalg/factory.hpp"
@@ -46,6 +48,15 @@ void FlowParams::validate() const {
                 ConfigError,
                 "flow: pressure_form must be \"auto\", \"total\" or \"incremental\", got \"{}\"",
                 pressure_form);
+  FLAPFSI_CHECK(pressure_bc_viscous == "rotational" || pressure_bc_viscous == "laplacian" ||
+                    pressure_bc_viscous == "none",
+                ConfigError,
+                "flow: pressure_bc_viscous must be \"rotational\", \"laplacian\" or \"none\", got \"{}\"",
+                pressure_bc_viscous);
+  FLAPFSI_CHECK(momentum == "auto" || momentum == "jacobi" || momentum == "implicit", ConfigError,
+                "flow: momentum must be \"auto\", \"jacobi\" or \"implicit\", got \"{}\"", momentum);
+  FLAPFSI_CHECK(momentum_rtol > 0.0 && momentum_rtol < 1.0, ConfigError,
+                "flow: momentum_rtol must lie in (0, 1), got {}", momentum_rtol);
   FLAPFSI_CHECK(gfd_filter >= 0.0 && gfd_filter <= 0.03, ConfigError,
                 "flow: gfd_filter must lie in [0, 0.03] (the explicit filter is unstable above about "
                 "2 / 64 = 0.031), got {}",
@@ -125,6 +136,7 @@ ProjectionSolver::ProjectionSolver(FlowGrid grid, FlowParams params)
     : grid_(std::move(grid)), params_(std::move(params)) {
   grid_.validate();
   params_.validate();
+  KokkosRuntime::ensure_initialized();  // the Krylov solvers work on Kokkos views
   const Index n = grid_.size();
   const int dim = grid_.dim;
   dt_ = params_.time_step(grid_.h_min);
@@ -342,6 +354,8 @@ StepReport ProjectionSolver::step() {
   const double t1 = state_.t + dt;
   const auto ops = gfd::node_operators(dim);
   const gfd::Operator lap = gfd::Operator::laplacian;
+  const bool implicit_momentum = params_.momentum == "implicit" ||
+                                 (params_.momentum == "auto" && !gfd_fluid_.empty());
   const bool incremental = params_.pressure_form == "incremental" ||
                            (params_.pressure_form == "auto" && gfd_fluid_.empty());
   StepReport rep;
@@ -350,6 +364,8 @@ StepReport ProjectionSolver::step() {
   // (4a-c) for the Crank–Nicolson pressure q = (pⁿ + p^{n+1})/2 = p^{n+1/2}, in incremental
   // form q^{n+1/2} = q^{n−1/2} + φ (docs/method.md "Projection method" says why).
   // Explicit part: base = uⁿ + Δt/2 F(uⁿ) − Δt ∇q^{n−1/2} on fluid nodes.
+  VecX diag(n);
+  for (Index i = 0; i < n; ++i) diag[i] = grid_.stencils.weights(i, lap)[0];
   std::array<VecX, 3> base, conv, gpn;
   convective(state_.u, conv);
   for (int a = 0; a < dim; ++a) {
@@ -359,13 +375,15 @@ StepReport ProjectionSolver::step() {
     if (incremental) base[sa] -= dt * gpn[sa];
     if (params_.gfd_filter > 0.0 && !gfd_fluid_.empty()) {
       // Biharmonic filter on GFD nodes: u −= α h⁴ ∇²∇²u per step (see FlowParams::gfd_filter).
+      // Local h⁴ from the Laplacian's diagonal, h_i² = 2 dim / |∇²_ii| (= h² on a lattice), so
+      // the explicit filter stays stable on finer cloud layers.
       const VecX l2 = grid_.stencils.apply(lap, grid_.stencils.apply(lap, state_.u[sa]));
-      const double c = params_.gfd_filter * std::pow(grid_.h, 4);
-      for (Index i : gfd_fluid_) base[sa][i] -= c * l2[i];
+      for (Index i : gfd_fluid_) {
+        const double h2 = 2.0 * dim / std::abs(diag[i]);
+        base[sa][i] -= params_.gfd_filter * h2 * h2 * l2[i];
+      }
     }
   }
-  VecX diag(n);
-  for (Index i = 0; i < n; ++i) diag[i] = grid_.stencils.weights(i, lap)[0];
 
   // First iterate.
   std::array<VecX, 3> u = state_.u;
@@ -389,16 +407,40 @@ StepReport ProjectionSolver::step() {
     for (int a = 0; a < dim; ++a) gp[static_cast<std::size_t>(a)] = grid_.stencils.apply(ops[static_cast<std::size_t>(a)], phi);
     // STEP 1: point-Jacobi sweeps of the Crank–Nicolson momentum equation.
     std::array<VecX, 3> ut = u;
-    for (int sweep = 0; sweep < params_.momentum_sweeps; ++sweep) {
+    if (implicit_momentum) {
+      rep.momentum_iterations += solve_momentum(ut, base, gp, t1, ustar);
+      for (int a = 0; a < dim; ++a) ut[static_cast<std::size_t>(a)] = ustar[static_cast<std::size_t>(a)];
+      // ustar now holds v = u^{n+1} candidate; u* = v + Δt ∇φ on fluid and velocity-boundary nodes.
+      for (int a = 0; a < dim; ++a) {
+        const auto sa = static_cast<std::size_t>(a);
+        for (Index i : fluid_) ustar[sa][i] += dt * gp[sa][i];
+        if (params_.boundary_correction)
+          for (Index i : dirichlet_) ustar[sa][i] += dt * gp[sa][i];
+      }
+    }
+    for (int sweep = 0; sweep < (implicit_momentum ? 0 : params_.momentum_sweeps); ++sweep) {
       convective(ut, conv);
+      // Implicit diagonal of F: ν ∇²_ii − κ⁺, κ = Σ_c (u_c − u^g_c) d_c,ii the diagonal of the
+      // convective operator, taken where it damps (κ > 0; one-sided GFD rows next to walls,
+      // where the explicit part alone stalls the iteration once Δt |∇u| ~ 1).
+      VecX fdiag = nu * diag;
+      if (!gfd_fluid_.empty()) {
+        for (Index i : fluid_) {
+          double kappa = 0.0;
+          for (int c = 0; c < dim; ++c)
+            kappa += (ut[static_cast<std::size_t>(c)][i] - ug_[static_cast<std::size_t>(c)][i]) *
+                     grid_.stencils.weights(i, ops[static_cast<std::size_t>(c)])[0];
+          if (kappa > 0.0) fdiag[i] -= kappa;
+        }
+      }
       for (int a = 0; a < dim; ++a) {
         const auto sa = static_cast<std::size_t>(a);
         const VecX lu = grid_.stencils.apply(lap, ut[sa]);
         ustar[sa] = ut[sa];
         for (Index i : fluid_) {
-          const double num = base[sa][i] + 0.5 * dt * (conv[sa][i] + nu * (lu[i] - diag[i] * ut[sa][i]) -
-                                                       nu * diag[i] * dt * gp[sa][i]);
-          ustar[sa][i] = num / (1.0 - 0.5 * dt * nu * diag[i]);
+          const double num = base[sa][i] + 0.5 * dt * (conv[sa][i] + nu * lu[i] - fdiag[i] * ut[sa][i] -
+                                                       fdiag[i] * dt * gp[sa][i]);
+          ustar[sa][i] = num / (1.0 - 0.5 * dt * fdiag[i]);
         }
       }
       apply_velocity_boundary(ustar, t1);
@@ -436,8 +478,23 @@ StepReport ProjectionSolver::step() {
         if (need) {
           auto terms = [&](const std::array<VecX, 3>& v, std::array<VecX, 3>& out) {
             convective(v, out);
-            for (int a = 0; a < dim; ++a)
-              out[static_cast<std::size_t>(a)] += nu * grid_.stencils.apply(lap, v[static_cast<std::size_t>(a)]);
+            if (params_.pressure_bc_viscous == "laplacian") {
+              for (int a = 0; a < dim; ++a)
+                out[static_cast<std::size_t>(a)] += nu * grid_.stencils.apply(lap, v[static_cast<std::size_t>(a)]);
+            } else if (params_.pressure_bc_viscous == "rotational") {
+              // ν∇²u = −ν ∇×(∇×u) for ∇·u = 0 (Karniadakis, Israeli & Orszag 1991).
+              auto d = [&](int c, const VecX& f) { return grid_.stencils.apply(ops[static_cast<std::size_t>(c)], f); };
+              if (dim == 2) {
+                const VecX w = d(0, v[1]) - d(1, v[0]);
+                out[0] -= nu * d(1, w);
+                out[1] += nu * d(0, w);
+              } else {
+                const VecX wx = d(1, v[2]) - d(2, v[1]), wy = d(2, v[0]) - d(0, v[2]), wz = d(0, v[1]) - d(1, v[0]);
+                out[0] -= nu * (d(1, wz) - d(2, wy));
+                out[1] -= nu * (d(2, wx) - d(0, wz));
+                out[2] -= nu * (d(0, wy) - d(1, wx));
+              }
+            }
           };
           terms(state_.u, bc_terms);
           if (have_previous_) {
@@ -510,6 +567,7 @@ StepReport ProjectionSolver::step() {
     phi = phinew;
     rep.iterations = it + 1;
     rep.change = change;
+    log::trace("flow step {} iteration {}: change {:.3e} at node {}", state_.step + 1, it, change, worst);
     rep.seconds_correct += seconds_since(t0);
     if (change < params_.tolerance) {
       converged = true;
@@ -551,6 +609,86 @@ StepReport ProjectionSolver::step() {
   const VecX div = divergence();
   for (Index i : fluid_) rep.max_divergence = std::max(rep.max_divergence, std::abs(div[i]));
   return rep;
+}
+
+// STEP 1 as one linear system per velocity component for v = u^{n+1} (with u* = v + Δt ∇φ):
+//   fluid rows      v − Δt/2 [ν ∇²v − ((ũ − u^g)·∇) v] = base − Δt ∇φ   (Picard: ũ the iterate)
+//   velocity rows   v = g(t^{n+1});   zero-gradient rows  n·∇v = 0.
+int ProjectionSolver::solve_momentum(const std::array<VecX, 3>& ut, const std::array<VecX, 3>& base,
+                                     const std::array<VecX, 3>& gp, double t1,
+                                     std::array<VecX, 3>& v) const {
+  const int dim = grid_.dim;
+  const Index n = grid_.size();
+  const double dt = dt_, nu = 1.0 / params_.reynolds;
+  const auto ops = gfd::node_operators(dim);
+  std::array<VecX, 3> g = ut;
+  apply_velocity_boundary(g, t1);
+  linalg::HostCsr A;
+  A.rows = A.cols = n;
+  A.rowptr.assign(1, 0);
+  A.colind.reserve(static_cast<std::size_t>(grid_.stencils.entries()));
+  A.values.reserve(static_cast<std::size_t>(grid_.stencils.entries()));
+  for (Index i = 0; i < n; ++i) {
+    const auto si = static_cast<std::size_t>(i);
+    const Index m = grid_.stencils.row_size(i);
+    const Index* nb = grid_.stencils.neighbours(i);
+    if (grid_.role[si] == NodeRole::fluid) {
+      const double* wl = grid_.stencils.weights(i, gfd::Operator::laplacian);
+      for (Index j = 0; j < m; ++j) {
+        double c = nu * wl[j];
+        for (int d = 0; d < dim; ++d)
+          c -= (ut[static_cast<std::size_t>(d)][i] - ug_[static_cast<std::size_t>(d)][i]) *
+               grid_.stencils.weights(i, ops[static_cast<std::size_t>(d)])[j];
+        A.colind.push_back(static_cast<int>(nb[j]));
+        A.values.push_back((j == 0 ? 1.0 : 0.0) - 0.5 * dt * c);
+      }
+    } else if (grid_.conditions[static_cast<std::size_t>(grid_.boundary_of[si])].velocity_dirichlet()) {
+      A.colind.push_back(static_cast<int>(i));
+      A.values.push_back(1.0);
+    } else {
+      for (Index j = 0; j < m; ++j) {
+        double c = 0.0;
+        for (int d = 0; d < dim; ++d) c += grid_.normal[si][d] * grid_.stencils.weights(i, ops[static_cast<std::size_t>(d)])[j];
+        A.colind.push_back(static_cast<int>(nb[j]));
+        A.values.push_back(c);
+      }
+    }
+    A.rowptr.push_back(static_cast<int>(A.colind.size()));
+  }
+  linalg::CsrMatrix<linalg::DefaultSpace> op(std::move(A));
+  linalg::SolverParams sp = linalg::SolverParams{}.with_type("bicgstab").with_preconditioner("jacobi")
+                                .with_rtol(params_.momentum_rtol).with_max_iterations(2000).with_null_space("none")
+                                .with_record_history(false);
+  auto solver = linalg::make_solver<linalg::DefaultSpace>(sp);
+  linalg::Vector<linalg::DefaultSpace> b("flapfsi::flow::momentum_b", static_cast<std::size_t>(n));
+  linalg::Vector<linalg::DefaultSpace> x("flapfsi::flow::momentum_x", static_cast<std::size_t>(n));
+  auto bh = Kokkos::create_mirror_view(b);
+  auto xh = Kokkos::create_mirror_view(x);
+  int iterations = 0;
+  for (int a = 0; a < dim; ++a) {
+    const auto sa = static_cast<std::size_t>(a);
+    for (Index i = 0; i < n; ++i) {
+      const auto si = static_cast<std::size_t>(i);
+      if (grid_.role[si] == NodeRole::fluid) bh(i) = base[sa][i] - dt * gp[sa][i];
+      else if (grid_.conditions[static_cast<std::size_t>(grid_.boundary_of[si])].velocity_dirichlet()) bh(i) = g[sa][i];
+      else bh(i) = 0.0;
+      xh(i) = ut[sa][i];
+    }
+    Kokkos::deep_copy(b, bh);
+    Kokkos::deep_copy(x, xh);
+    const linalg::SolveResult r = solver->solve(op, b, x);
+    if (!r.converged) {
+      fail("momentum", fmt::format("the implicit momentum solve (component {}) did not converge: relative "
+                                   "residual {:.3e} after {} BiCGStab iterations; reduce dt",
+                                   a, r.relative_residual, r.iterations),
+           -1);
+    }
+    iterations += r.iterations;
+    Kokkos::deep_copy(xh, x);
+    v[sa] = VecX(n);
+    for (Index i = 0; i < n; ++i) v[sa][i] = xh(i);
+  }
+  return iterations;
 }
 
 VecX ProjectionSolver::divergence() const {

@@ -131,7 +131,7 @@ struct CircleBody {
   double radius = 0.5;
   Index surface_nodes = 0;   ///< 0: about 2 pi r / (0.5 h)
   int layers = 8;
-  double first_layer = 0.0;  ///< 0: 0.25 of the surface node spacing
+  double first_layer = 0.0;  ///< 0: 0.8 of the surface node spacing (>= 0.7 of it is required)
   double margin_h = 0.6;
   int part_id = 0;
 };

@@ -38,7 +38,7 @@ class FlowDivergence : public NumericalError {
  public:
   FlowDivergence(const std::string& what, const char* file, int line, std::string reason)
       : NumericalError(what, file, line), reason_(std::move(reason)) {}
-  /// "nan", "cfl", "projection" or "pressure".
+  /// "nan", "cfl", "projection", "pressure" or "momentum".
   const std::string& reason() const { return reason_; }
 
  private:
@@ -57,6 +57,16 @@ struct FlowParams {
   int max_iterations = 50;         ///< projection iterations per step
   double tolerance = 1e-8;         ///< on max|Δu| / max(max|u|, reference_velocity)
   int momentum_sweeps = 2;         ///< point-Jacobi sweeps of STEP 1 per iteration
+  /// STEP 1: "jacobi" (node-wise point-Jacobi sweeps, the paper's "done separately on each
+  /// node"), "implicit" (one sparse solve per component with the Picard-linearised convection;
+  /// needed when Δt |∇u| or ν Δt / h_min² is large, e.g. thin layers at walls), "auto" (implicit
+  /// when there are GFD fluid nodes).
+  std::string momentum = "auto";
+  double momentum_rtol = 1e-10;    ///< relative residual of the implicit momentum solves
+  /// The viscous term ∇²u/Re of the momentum-equation pressure condition: "laplacian" (the
+  /// paper's), "rotational" (−∇×∇×u/Re, equal for ∇·u = 0; far less sensitive to the
+  /// non-solenoidal error next to walls) or "none".
+  std::string pressure_bc_viscous = "rotational";
   /// Pressure solver: "direct" (UMFPACK factorisation cached for the run) or any Krylov
   /// setting of linalg::SolverParams (type bicgstab/gmres, preconditioner none/jacobi).
   std::string pressure_solver = "direct";
@@ -97,6 +107,7 @@ struct StepReport {
   int iterations = 0;
   double change = 0.0;              ///< last max|Δu| (relative, see tolerance)
   int pressure_iterations = 0;      ///< Krylov iterations in this step (0 for direct)
+  int momentum_iterations = 0;      ///< BiCGStab iterations of implicit STEP 1 in this step
   double max_divergence = 0.0;      ///< max |∇·u^{n+1}| on fluid nodes
   double cfl = 0.0;
   double seconds_momentum = 0.0, seconds_pressure = 0.0, seconds_correct = 0.0;
@@ -141,6 +152,8 @@ class ProjectionSolver {
   struct Pressure;
   void apply_velocity_boundary(std::array<VecX, 3>& u, double t) const;
   void convective(const std::array<VecX, 3>& u, std::array<VecX, 3>& out) const;
+  int solve_momentum(const std::array<VecX, 3>& ut, const std::array<VecX, 3>& base,
+                     const std::array<VecX, 3>& gp, double t1, std::array<VecX, 3>& v) const;
   [[noreturn]] void fail(const std::string& reason, const std::string& what, Index node) const;
 
   FlowGrid grid_;

@@ -8,6 +8,7 @@
 // history up to the last good step), 130 interrupted by Ctrl-C.
 #include <flapfsi/core/core.hpp>
 #include <flapfsi/sim/case_config.hpp>
+#include <flapfsi/sim/flow_case.hpp>
 #include <flapfsi/sim/output.hpp>
 #include <flapfsi/sim/simulation.hpp>
 
@@ -60,6 +61,54 @@ class Progress {
   int last_pct_ = -10;
 };
 
+// Flow cases (flow.enabled = true): the projection solver on fixed geometry.
+int run_flow_case(const std::string& path, const flapfsi::sim::CaseConfig& c, std::string out, bool check_only) {
+  using namespace flapfsi;
+  std::optional<flow::FlowGrid> grid;
+  try {
+    grid.emplace(sim::make_flow_grid(c));
+    (void)sim::make_flow_params(c);
+  } catch (const ConfigError& e) {
+    fmt::print(stderr, "flapfsi: {}: {}\n", path, e.message());
+    return 2;
+  }
+  if (check_only) {
+    fmt::print("flapfsi: {} is a valid flow case ({}-D, Re = {}, {} nodes of which {} GFD, t_end = {})\n", path,
+               c.flow.dim, c.flow.reynolds, grid->size(),
+               grid->count(flow::NodeOrigin::meshless) + grid->count(flow::NodeOrigin::meshless_surface) +
+                   grid->count(flow::NodeOrigin::cartesian_interface),
+               c.flow.t_end);
+    return 0;
+  }
+  if (out.empty()) out = (std::filesystem::path("out") / std::filesystem::path(path).stem()).string();
+  fmt::print(stderr, "flapfsi: running flow case {} -> {} ({} nodes, t_end = {})\n", path, out, grid->size(),
+             c.flow.t_end);
+  Progress progress;
+  sim::FlowRunSummary s;
+  try {
+    s = sim::run_flow_to_directory(c, out, std::ref(progress));
+  } catch (const ConfigError& e) {
+    fmt::print(stderr, "flapfsi: {}\n", e.message());
+    return 2;
+  } catch (const NumericalError& e) {
+    fmt::print(stderr, "flapfsi: {}\n", e.message());
+    return 3;
+  }
+  fmt::print("flapfsi: {} at t = {:.4g} ({} steps of dt = {:.4g}) in {:.2f} s, {:.0f} ns per node and step, "
+             "{:.1f} projection iterations per step\n",
+             s.status, s.t_end, s.steps, s.dt, s.wall_time_s, s.ns_per_node_step, s.mean_iterations);
+  if (s.has_body)
+    fmt::print("  body: mean Cd {:.4f}, Cl amplitude {:.4f}, Strouhal {:.4f} (from {} periods)\n", s.mean_cd,
+               s.cl_amplitude, s.strouhal, s.shedding_periods);
+  fmt::print("  results in {}\n", out);
+  if (s.status == "diverged") {
+    fmt::print(stderr, "flapfsi: {}\n", s.message);
+    return 3;
+  }
+  if (s.status == "interrupted") return 130;
+  return 0;
+}
+
 int run_case(const std::string& path, const std::vector<std::string>& sets, std::string out, bool check_only) {
   using namespace flapfsi;
   sim::CaseConfig c;
@@ -69,6 +118,7 @@ int run_case(const std::string& path, const std::vector<std::string>& sets, std:
     fmt::print(stderr, "flapfsi: {}\n", e.message());
     return 2;
   }
+  if (c.flow.enabled) return run_flow_case(path, c, out, check_only);
   if (check_only) {
     try {
       (void)dynamics::DofMask::parse(c.dynamics.dofs);

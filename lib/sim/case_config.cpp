@@ -95,6 +95,49 @@ std::vector<Section> schema(CaseConfig& c) {
         {"k_down_deg_per_mps", &c.controller.k_down_deg_per_mps},
         {"max_amplitude_deg", &c.controller.max_amplitude_deg}}},
       {"output", {{"every_steps", &c.output.every_steps}, {"wingtips", &c.output.wingtips}}},
+      {"flow",
+       {{"enabled", &c.flow.enabled},
+        {"dim", &c.flow.dim},
+        {"reynolds", &c.flow.reynolds},
+        {"x_min", &c.flow.x_min}, {"x_max", &c.flow.x_max},
+        {"y_min", &c.flow.y_min}, {"y_max", &c.flow.y_max},
+        {"z_min", &c.flow.z_min}, {"z_max", &c.flow.z_max},
+        {"cells", &c.flow.cells},
+        {"dt", &c.flow.dt},
+        {"cfl", &c.flow.cfl},
+        {"cfl_max", &c.flow.cfl_max},
+        {"t_end", &c.flow.t_end},
+        {"steady_tolerance", &c.flow.steady_tolerance},
+        {"tolerance", &c.flow.tolerance},
+        {"max_iterations", &c.flow.max_iterations},
+        {"momentum_sweeps", &c.flow.momentum_sweeps},
+        {"pressure_solver", &c.flow.pressure_solver},
+        {"gfd_filter", &c.flow.gfd_filter},
+        {"initial_velocity_x", &c.flow.initial_velocity_x},
+        {"initial_velocity_y", &c.flow.initial_velocity_y},
+        {"initial_velocity_z", &c.flow.initial_velocity_z}}},
+      {"flow_boundary",
+       {{"x_lo", &c.flow_boundary.x_lo}, {"x_hi", &c.flow_boundary.x_hi},
+        {"y_lo", &c.flow_boundary.y_lo}, {"y_hi", &c.flow_boundary.y_hi},
+        {"z_lo", &c.flow_boundary.z_lo}, {"z_hi", &c.flow_boundary.z_hi},
+        {"wall_velocity_x", &c.flow_boundary.wall_velocity_x},
+        {"wall_velocity_y", &c.flow_boundary.wall_velocity_y},
+        {"wall_velocity_z", &c.flow_boundary.wall_velocity_z},
+        {"inflow_velocity_x", &c.flow_boundary.inflow_velocity_x},
+        {"inflow_velocity_y", &c.flow_boundary.inflow_velocity_y},
+        {"inflow_velocity_z", &c.flow_boundary.inflow_velocity_z}}},
+      {"flow_body",
+       {{"shape", &c.flow_body.shape},
+        {"centre_x", &c.flow_body.centre_x},
+        {"centre_y", &c.flow_body.centre_y},
+        {"radius", &c.flow_body.radius},
+        {"layers", &c.flow_body.layers},
+        {"surface_nodes", &c.flow_body.surface_nodes},
+        {"first_layer", &c.flow_body.first_layer}}},
+      {"flow_output",
+       {{"fields_every", &c.flow_output.fields_every},
+        {"history_every_steps", &c.flow_output.history_every_steps},
+        {"centrelines", &c.flow_output.centrelines}}},
   };
 }
 
@@ -301,6 +344,43 @@ void CaseConfig::validate(const std::string& src) const {
                "must be > 0, got {}", controller.max_pitch_down_beats);
   }
   CASE_CHECK(output.every_steps >= 1, src, "output.every_steps", "must be >= 1, got {}", output.every_steps);
+  if (!flow.enabled) return;
+  CASE_CHECK(flow.dim == 2 || flow.dim == 3, src, "flow.dim", "must be 2 or 3, got {}", flow.dim);
+  CASE_CHECK(flow.reynolds > 0.0, src, "flow.reynolds", "must be > 0, got {}", flow.reynolds);
+  CASE_CHECK(flow.x_max > flow.x_min, src, "flow.x_max", "must exceed flow.x_min ({}), got {}", flow.x_min, flow.x_max);
+  CASE_CHECK(flow.y_max > flow.y_min, src, "flow.y_max", "must exceed flow.y_min ({}), got {}", flow.y_min, flow.y_max);
+  CASE_CHECK(flow.dim == 2 || flow.z_max > flow.z_min, src, "flow.z_max", "must exceed flow.z_min ({}), got {}",
+             flow.z_min, flow.z_max);
+  CASE_CHECK(flow.cells >= 4, src, "flow.cells", "must be >= 4, got {}", flow.cells);
+  CASE_CHECK(flow.dt >= 0.0, src, "flow.dt", "must be >= 0 (0 = from flow.cfl), got {}", flow.dt);
+  CASE_CHECK(flow.cfl > 0.0 && flow.cfl_max > 0.0, src, "flow.cfl", "flow.cfl and flow.cfl_max must be > 0, got {} and {}",
+             flow.cfl, flow.cfl_max);
+  CASE_CHECK(flow.t_end > 0.0, src, "flow.t_end", "must be > 0, got {}", flow.t_end);
+  CASE_CHECK(flow.steady_tolerance >= 0.0, src, "flow.steady_tolerance", "must be >= 0, got {}", flow.steady_tolerance);
+  CASE_CHECK(flow.tolerance > 0.0, src, "flow.tolerance", "must be > 0, got {}", flow.tolerance);
+  CASE_CHECK(flow.max_iterations >= 1 && flow.momentum_sweeps >= 1, src, "flow.max_iterations",
+             "flow.max_iterations and flow.momentum_sweeps must be >= 1, got {} and {}", flow.max_iterations,
+             flow.momentum_sweeps);
+  CASE_CHECK(flow.pressure_solver == "direct" || flow.pressure_solver == "bicgstab" || flow.pressure_solver == "gmres",
+             src, "flow.pressure_solver", "unknown solver '{}'; expected direct, bicgstab or gmres", flow.pressure_solver);
+  CASE_CHECK(flow.gfd_filter >= 0.0 && flow.gfd_filter <= 0.03, src, "flow.gfd_filter", "must be in [0, 0.03], got {}",
+             flow.gfd_filter);
+  for (auto [k, v] : {std::pair{"flow_boundary.x_lo", flow_boundary.x_lo}, std::pair{"flow_boundary.x_hi", flow_boundary.x_hi},
+                      std::pair{"flow_boundary.y_lo", flow_boundary.y_lo}, std::pair{"flow_boundary.y_hi", flow_boundary.y_hi},
+                      std::pair{"flow_boundary.z_lo", flow_boundary.z_lo}, std::pair{"flow_boundary.z_hi", flow_boundary.z_hi}}) {
+    CASE_CHECK(v == "no_slip" || v == "moving_wall" || v == "inflow" || v == "outflow" || v == "far_field", src, k,
+               "unknown boundary condition '{}'; expected no_slip, moving_wall, inflow, outflow or far_field", v);
+  }
+  CASE_CHECK(flow_body.shape == "none" || flow_body.shape == "circle", src, "flow_body.shape",
+             "unknown shape '{}'; expected none or circle (2-D)", flow_body.shape);
+  CASE_CHECK(flow_body.shape != "circle" || flow.dim == 2, src, "flow_body.shape",
+             "a circle is a 2-D body; set flow.dim = 2 (3-D bodies are not available from case files yet)");
+  CASE_CHECK(flow_body.radius > 0.0 && flow_body.layers >= 2 && flow_body.surface_nodes >= 0 && flow_body.first_layer >= 0.0,
+             src, "flow_body.radius", "need radius > 0, layers >= 2, surface_nodes >= 0, first_layer >= 0; got {}, {}, {}, {}",
+             flow_body.radius, flow_body.layers, flow_body.surface_nodes, flow_body.first_layer);
+  CASE_CHECK(flow_output.fields_every >= 0.0 && flow_output.history_every_steps >= 1, src, "flow_output.fields_every",
+             "need fields_every >= 0 and history_every_steps >= 1, got {} and {}", flow_output.fields_every,
+             flow_output.history_every_steps);
 }
 
 std::string to_toml(const CaseConfig& c0) {

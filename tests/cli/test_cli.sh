@@ -64,5 +64,24 @@ kill -INT "$pid"; wait "$pid"; rc=$?
 grep -q '"status": "interrupted"' "$work/int/summary.json" 2>/dev/null && ok || bad "interrupted run: summary status"
 awk -F, 'NR > 1 && NF != 14 { bad = 1 } END { exit bad }' "$work/int/history.csv" && ok || bad "interrupted run: a truncated history row"
 
+# Flow cases: bad keys are rejected like flight keys; a short cavity run writes every file.
+expect_bad_input flow_bc $'[flow]\nenabled = true\n[flow_boundary]\nx_lo = "slip"' "key 'flow_boundary.x_lo': unknown boundary condition 'slip'"
+expect_bad_input flow_dim $'[flow]\nenabled = true\ndim = 4' "key 'flow.dim': must be 2 or 3, got 4"
+"$FLAPFSI" check "$SRC/examples/validation/cavity2d_re100.toml" | grep -q "valid flow case" && ok || bad "flow case check"
+"$FLAPFSI" run "$SRC/examples/validation/cavity2d_re100.toml" --output "$work/cavity" --set flow.cells=16 \
+  --set flow.t_end=0.5 > "$work/cavity.log" 2>&1 && ok || bad "short cavity run failed: $(tail -2 "$work/cavity.log")"
+for f in centreline_u.csv centreline_v.csv flow_history.csv summary.json case.toml fields.pvd fields/field_00000.vtu; do
+  [ -s "$work/cavity/$f" ] && ok || bad "cavity run did not write $f"
+done
+head -1 "$work/cavity/centreline_u.csv" | grep -qx "coord,value" && ok || bad "centreline_u.csv header"
+[ "$(wc -l < "$work/cavity/centreline_u.csv")" -eq 18 ] && ok || bad "centreline_u.csv should have 17 rows at 16 cells"
+grep -q '"status": "completed"' "$work/cavity/summary.json" && ok || bad "cavity summary status"
+# A flow run that diverges keeps the last good field and says so.
+"$FLAPFSI" run "$SRC/examples/validation/cavity2d_re100.toml" --output "$work/cavdiv" --set flow.cells=16 \
+  --set flow.dt=0.5 --set flow.cfl_max=1e9 --set flow.max_iterations=5 --set flow.t_end=5 > "$work/cavdiv.log" 2>&1; rc=$?
+[ "$rc" -eq 3 ] && ok || bad "diverging flow run: exit code $rc, expected 3"
+grep -q "flow diverged at step" "$work/cavdiv.log" && ok || bad "diverging flow run: no message naming the step"
+[ -s "$work/cavdiv/fields/field_last_good.vtu" ] && ok || bad "diverging flow run: no last good field"
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -87,6 +87,46 @@ struct CaseConfig {
     bool wingtips = true;
   } output;
 
+  // ---- Flow cases (flapfsi::flow on fixed geometry). Nondimensional: lengths in the
+  // reference length, velocities in the reference velocity, Re = U L / nu. A case with
+  // flow.enabled = true is a flow case: the flight sections are ignored.
+  struct Flow {
+    bool enabled = false;
+    int dim = 2;
+    double reynolds = 100.0;
+    double x_min = 0.0, x_max = 1.0, y_min = 0.0, y_max = 1.0, z_min = 0.0, z_max = 1.0;
+    int cells = 64;                       ///< lattice intervals along the shortest side
+    double dt = 0.0;                      ///< 0: from cfl
+    double cfl = 0.5;
+    double cfl_max = 2.0;
+    double t_end = 10.0;
+    double steady_tolerance = 0.0;        ///< stop when max|du|/dt falls below (0: run to t_end)
+    double tolerance = 1e-7;              ///< projection iteration
+    int max_iterations = 50;
+    int momentum_sweeps = 2;
+    std::string pressure_solver = "direct";  ///< direct, bicgstab, gmres
+    double gfd_filter = 0.01;
+    double initial_velocity_x = 0.0, initial_velocity_y = 0.0, initial_velocity_z = 0.0;
+  } flow;
+  struct FlowBoundary {
+    std::string x_lo = "no_slip", x_hi = "no_slip", y_lo = "no_slip", y_hi = "no_slip",
+                z_lo = "no_slip", z_hi = "no_slip";  ///< no_slip, moving_wall, inflow, outflow, far_field
+    double wall_velocity_x = 0.0, wall_velocity_y = 0.0, wall_velocity_z = 0.0;
+    double inflow_velocity_x = 1.0, inflow_velocity_y = 0.0, inflow_velocity_z = 0.0;
+  } flow_boundary;
+  struct FlowBody {
+    std::string shape = "none";           ///< none, circle (2-D)
+    double centre_x = 0.0, centre_y = 0.0, radius = 0.5;
+    int layers = 8;
+    int surface_nodes = 0;                ///< 0: 2 pi r / (h/2)
+    double first_layer = 0.0;             ///< 0: 0.8 of the surface node spacing (>= 0.7 required)
+  } flow_body;
+  struct FlowOutput {
+    double fields_every = 0.0;            ///< time between VTK field files (0: first and last only)
+    int history_every_steps = 1;
+    bool centrelines = false;             ///< centreline_u.csv / centreline_v.csv (cavities)
+  } flow_output;
+
   /// Range checks across the whole case (CaseError naming the key).
   void validate(const std::string& source = "case") const;
 };

@@ -1,0 +1,109 @@
+// bench_flow: cost of the projection solver per node and time step, all inner iterations
+// included, with the split into momentum (STEP 1), pressure (STEP 2) and correction (STEP 3).
+//
+//   bench_flow [n3d ...]     3-D lid-driven cavities with n³ nodes (default 24 48)
+//
+// Prints JSON: {"cases": [{"case", "dim", "nodes", "gfd_nodes", "pressure_solver", "steps",
+// "ns_per_node_step", "projection_iterations_per_step", "pressure_iterations_per_step",
+// "momentum_iterations_per_step", "seconds_per_step", "momentum_fraction",
+// "pressure_fraction", "correct_fraction"}], "target_ns_per_node_step": 400, "note": ...}.
+// Cases: the 2-D cavity (Re 100, 128², cached LU), the 2-D cylinder cloud (Re 100, hybrid,
+// implicit momentum) and 3-D cavities (Re 100, BiCGStab + Jacobi pressure). The issue asks for
+// the 3-D sphere at 2·10⁶ nodes: 3-D bodies are not in flapfsi::flow yet (docs/benchmarks.md).
+#include "flapfsi/core/kokkos_runtime.hpp"
+#include "flapfsi/flow/flow_grid.hpp"
+#include "flapfsi/flow/projection.hpp"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+using namespace flapfsi;
+using namespace flapfsi::flow;
+
+namespace {
+
+std::string run_case(const std::string& name, FlowGrid grid, FlowParams prm, const Vec3& u0, int warm, int steps) {
+  ProjectionSolver s(std::move(grid), prm);
+  s.initialise([u0](const Vec3&, double) { return u0; });
+  for (int k = 0; k < warm; ++k) s.step();
+  StepReport sum;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int k = 0; k < steps; ++k) {
+    const StepReport r = s.step();
+    sum.iterations += r.iterations;
+    sum.pressure_iterations += r.pressure_iterations;
+    sum.momentum_iterations += r.momentum_iterations;
+    sum.seconds_momentum += r.seconds_momentum;
+    sum.seconds_pressure += r.seconds_pressure;
+    sum.seconds_correct += r.seconds_correct;
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double parts = sum.seconds_momentum + sum.seconds_pressure + sum.seconds_correct;
+  const Index n = s.grid().size();
+  const Index gfd = s.grid().count(NodeOrigin::meshless) + s.grid().count(NodeOrigin::meshless_surface) +
+                    s.grid().count(NodeOrigin::cartesian_interface);
+  return fmt::format(
+      "    {{\"case\": \"{}\", \"dim\": {}, \"nodes\": {}, \"gfd_nodes\": {}, \"pressure_solver\": \"{}\", "
+      "\"steps\": {}, \"ns_per_node_step\": {:.1f}, \"projection_iterations_per_step\": {:.2f}, "
+      "\"pressure_iterations_per_step\": {:.1f}, \"momentum_iterations_per_step\": {:.1f}, "
+      "\"seconds_per_step\": {:.4f}, \"momentum_fraction\": {:.3f}, \"pressure_fraction\": {:.3f}, "
+      "\"correct_fraction\": {:.3f}}}",
+      name, s.grid().dim, n, gfd, prm.pressure_solver == "direct" ? "umfpack (cached LU)" : prm.krylov.type + "+" + prm.krylov.preconditioner,
+      steps, wall / steps / static_cast<double>(n) * 1e9, static_cast<double>(sum.iterations) / steps,
+      static_cast<double>(sum.pressure_iterations) / steps, static_cast<double>(sum.momentum_iterations) / steps,
+      wall / steps, sum.seconds_momentum / parts, sum.seconds_pressure / parts, sum.seconds_correct / parts);
+}
+
+BoxSpec cavity(int dim, Index cells) {
+  BoxSpec b;
+  b.dim = dim;
+  b.lo = Vec3::Zero();
+  b.hi = Vec3(1.0, 1.0, dim == 3 ? 1.0 : 0.0);
+  b.cells = cells;
+  b.faces[3] = BoundaryCondition::moving_wall(Vec3(1.0, 0.0, 0.0));
+  return b;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  KokkosRuntime::ensure_initialized();
+  std::vector<Index> sizes;
+  for (int a = 1; a < argc; ++a) sizes.push_back(std::atol(argv[a]));
+  if (sizes.empty()) sizes = {24, 48};
+  std::vector<std::string> rows;
+  FlowParams prm;
+  prm.reynolds = 100.0;
+  prm.tolerance = 1e-6;
+  rows.push_back(run_case("cavity2d_re100", make_box_grid(cavity(2, 127)), prm, Vec3::Zero(), 20, 20));
+  {
+    BoxSpec b;
+    b.dim = 2;
+    b.lo = Vec3(-4.0, -4.0, 0.0);
+    b.hi = Vec3(12.0, 4.0, 0.0);
+    b.cells = 80;
+    const auto in = BoundaryCondition::prescribed([](const Vec3&, double) { return Vec3(1.0, 0.0, 0.0); },
+                                                  [](const Vec3&, double) { return Vec3::Zero(); });
+    b.faces[0] = b.faces[2] = b.faces[3] = in;
+    b.faces[1] = BoundaryCondition::outflow();
+    CircleBody body;
+    body.radius = 0.5;
+    body.layers = 10;
+    rows.push_back(run_case("cylinder2d_re100", make_box_grid(b, std::vector<CircleBody>{body}, default_flow_stencil_options(2)),
+                            prm, Vec3(1.0, 0.0, 0.0), 10, 10));
+  }
+  for (Index n : sizes) {
+    FlowParams p3 = prm;
+    p3.pressure_solver = "krylov";
+    p3.krylov.with_type("bicgstab").with_preconditioner("jacobi").with_rtol(1e-8).with_max_iterations(20000);
+    rows.push_back(run_case(fmt::format("cavity3d_re100_{}", n), make_box_grid(cavity(3, n - 1)), p3, Vec3::Zero(), 3, 3));
+  }
+  fmt::print("{{\n  \"benchmark\": \"bench_flow\",\n  \"cases\": [\n");
+  for (std::size_t k = 0; k < rows.size(); ++k) fmt::print("{}{}\n", rows[k], k + 1 < rows.size() ? "," : "");
+  fmt::print("  ],\n  \"target_ns_per_node_step\": 400,\n  \"note\": \"host code (Eigen + Kokkos OpenMP Krylov); "
+             "the 3-D pressure uses BiCGStab+Jacobi on the assembled matrix (no multigrid on the hybrid operator yet)\"\n}}\n");
+}

@@ -46,7 +46,7 @@ TEST_CASE("each mistake gets one message naming the file, the key and the reason
           "case.toml:2: key 'flyer.frequency_hz': expected a number, got a string");
   REQUIRE(message("[wings]\nx = 1\n") ==
           "case.toml:1: key 'wings': unknown section; valid sections: flyer, kinematics, dynamics, "
-          "initial, trim, aero, controller, output");
+          "initial, trim, aero, controller, output, flow, flow_boundary, flow_body, flow_output");
   REQUIRE(message("[flyer\n").rfind("case.toml:1: not valid TOML", 0) == 0);
   REQUIRE(message("", parse_overrides({"flyer.mass=1"})).rfind("--set: key 'flyer.mass': unknown key", 0) == 0);
   REQUIRE(message("[dynamics]\ndofs = \"x,heave\"\n").find("unknown degree of freedom 'heave'") != std::string::npos);

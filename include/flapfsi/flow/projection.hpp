@@ -1,14 +1,15 @@
 // The ALE incompressible Navier–Stokes projection solver of reference paper §2.2 (eq. 2,
 // 4a–c, STEP 1–3) on a FlowGrid. Nondimensional: Re = U L / ν, velocities in U, lengths in L.
 //
-// One step n → n+1 (docs/method.md "Projection method"):
-// With q = (pⁿ + p^{n+1})/2 the Crank–Nicolson pressure of (4a-b) (solved for directly, so the
-// alternating pressure mode pⁿ⁺¹ = −pⁿ that (4a-c) admit cannot grow), in incremental form
-// q^{n+1/2} = q^{n−1/2} + φ:
-//   STEP 1  u* = uⁿ + Δt/2 [F(u^{n+1}) + F(uⁿ)] − Δt ∇q^{n−1/2},  F(u) = −((u − u^g)·∇)u + ∇²u/Re,
-//           on fluid nodes, with F(u^{n+1}) taken at the latest iterate and its diagonal viscous
-//           part implicit (point-Jacobi), so STEP 1 is a node-wise update;
-//           velocity boundary nodes: u* = u^{n+1} = the boundary value;
+// One step n → n+1 (docs/method.md "Navier–Stokes projection solver" has the details and the
+// measurements behind each choice). The unknown pressure is q = (pⁿ + p^{n+1})/2, the
+// Crank–Nicolson pressure of (4a-b), solved for directly (so the alternating mode
+// p^{n+1} = −pⁿ that (4a-c) admit cannot grow), either incrementally, q^{n+1/2} = q^{n−1/2} + φ,
+// or in total, q^{n+1/2} = φ (FlowParams::pressure_form):
+//   STEP 1  u* = uⁿ + Δt/2 [F(u^{n+1}) + F(uⁿ)] [− Δt ∇q^{n−1/2}],  F(u) = −((u − u^g)·∇)u + ∇²u/Re,
+//           on fluid nodes, F(u^{n+1}) at the latest iterate: node-wise point-Jacobi or one sparse
+//           solve per component (FlowParams::momentum); velocity-boundary nodes
+//           u* = g + Δt ∇φ, so that u^{n+1} = g there once the iteration has converged;
 //   STEP 2  ∇²φ = (1/Δt) ∇·u* on fluid nodes; on boundary nodes the condition of
 //           BoundaryCondition (n·∇q from the momentum equation at t^{n+1/2}, n·∇q = 0, or q = 0);
 //   STEP 3  u^{n+1} = u* − Δt ∇φ on fluid nodes;

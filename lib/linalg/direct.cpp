@@ -20,41 +20,7 @@ void check_square(const HostCsr& A, size_t nb) {
 }
 
 std::vector<double> umfpack(const HostCsr& A, const std::vector<double>& b) {
-  const int n = static_cast<int>(A.rows);
-  void *symbolic = nullptr, *numeric = nullptr;
-  int status = umfpack_di_symbolic(n, n, A.rowptr.data(), A.colind.data(), A.values.data(),
-                                   &symbolic, nullptr, nullptr);
-  FLAPFSI_CHECK(status == UMFPACK_OK, NumericalError,
-                "UMFPACK symbolic analysis failed (status {}) on a {} x {} matrix with {} nonzeros",
-                status, n, n, A.nnz());
-  double info[UMFPACK_INFO];
-  status = umfpack_di_numeric(A.rowptr.data(), A.colind.data(), A.values.data(), symbolic,
-                              &numeric, nullptr, info);
-  umfpack_di_free_symbolic(&symbolic);
-  // UMFPACK flags only exactly zero pivots; a numerically singular matrix (the
-  // all-Neumann Laplacian) shows up as a reciprocal condition estimate near eps.
-  const double rcond = info[UMFPACK_RCOND];
-  if (status == UMFPACK_OK && !(rcond > 1e-13)) {
-    umfpack_di_free_numeric(&numeric);
-    FLAPFSI_THROW(NumericalError,
-                  "UMFPACK: the matrix is numerically singular (reciprocal pivot ratio {:.2e}, "
-                  "expected > 1e-13). A singular system with a constant null space needs "
-                  "null_space = \"constant\"",
-                  rcond);
-  }
-  if (status != UMFPACK_OK) {
-    umfpack_di_free_numeric(&numeric);
-    FLAPFSI_THROW(NumericalError,
-                  "UMFPACK factorisation failed (status {}{}); expected a non-singular matrix. A "
-                  "singular system with a constant null space needs null_space = \"constant\"",
-                  status, status == UMFPACK_WARNING_singular_matrix ? ": the matrix is singular" : "");
-  }
-  std::vector<double> x(static_cast<size_t>(n), 0.0);
-  status = umfpack_di_solve(UMFPACK_At, A.rowptr.data(), A.colind.data(), A.values.data(),
-                            x.data(), b.data(), numeric, nullptr, nullptr);
-  umfpack_di_free_numeric(&numeric);
-  FLAPFSI_CHECK(status == UMFPACK_OK, NumericalError, "UMFPACK solve failed (status {})", status);
-  return x;
+  return SparseLu(A).solve(b);
 }
 
 std::vector<double> cholmod(const HostCsr& A, const std::vector<double>& b) {
@@ -115,9 +81,9 @@ SparseLu::SparseLu(const HostCsr& A) : A_(A) {
     umfpack_di_free_numeric(&numeric_);
     numeric_ = nullptr;
     FLAPFSI_THROW(NumericalError,
-                  "SparseLu: UMFPACK could not factor the {} x {} matrix (status {}, reciprocal "
-                  "pivot ratio {:.2e}, expected > 1e-13): it is singular or nearly so. Pin or "
-                  "project a null space before factoring",
+                  "UMFPACK could not factor the {} x {} matrix (status {}, reciprocal pivot ratio "
+                  "{:.2e}, expected > 1e-13): it is singular or nearly so. A singular system with a "
+                  "constant null space needs null_space = \"constant\" (or a pinned unknown)",
                   n, n, status, rcond_);
   }
   const double unit = info[UMFPACK_SIZE_OF_UNIT] > 0.0 ? info[UMFPACK_SIZE_OF_UNIT] : 8.0;

@@ -15,21 +15,41 @@ namespace {
 double order(double e_coarse, double e_fine, double ratio = 2.0) {
   return std::log(e_coarse / e_fine) / std::log(ratio);
 }
+
+FlowParams tight_params() {
+  FlowParams prm;
+  prm.tolerance = 1e-10;
+  prm.max_iterations = 100;
+  return prm;
+}
+
+// The box with one meshless patch of radius 0.8 in its middle.
+FlowGrid patch_grid(const TaylorGreen& tg, Index cells) {
+  MeshlessPatch patch;
+  patch.centre = Vec3(0.3 + 0.5 * M_PI, 0.3 + 0.5 * M_PI, 0.0);
+  patch.radius = 0.8;
+  return make_box_grid(flapfsi_test::taylor_green_box(tg, cells), std::vector<MeshlessPatch>{patch},
+                       default_flow_stencil_options(2));
+}
+
+// Errors at t = 0.4 on 16, 32 and 64 cells with dt proportional to h (cells / 4 steps): the
+// time error then falls at least as fast as the space error.
+template <class MakeGrid>
+std::vector<double> space_study(const TaylorGreen& tg, MakeGrid make_grid, std::vector<Index>* gfd_nodes = nullptr) {
+  std::vector<double> e;
+  for (Index cells : {16, 32, 64}) {
+    FlowGrid g = make_grid(cells);
+    if (gfd_nodes) gfd_nodes->push_back(g.count(NodeOrigin::meshless) + g.count(NodeOrigin::cartesian_interface));
+    e.push_back(flapfsi_test::taylor_green_error(std::move(g), tg, 0.4, static_cast<int>(cells / 4), tight_params()));
+  }
+  return e;
+}
 }  // namespace
 
 TEST_CASE("Taylor-Green on Cartesian nodes: second order in space") {
   const TaylorGreen tg;
-  const double T = 0.4;
-  FlowParams prm;
-  prm.tolerance = 1e-10;
-  prm.max_iterations = 100;
-  std::vector<double> e;
-  for (Index cells : {16, 32, 64}) {
-    // dt proportional to h: the time error falls at the same second order.
-    const int steps = static_cast<int>(cells / 4);
-    e.push_back(flapfsi_test::taylor_green_error(make_box_grid(flapfsi_test::taylor_green_box(tg, cells)),
-                                                 tg, T, steps, prm));
-  }
+  const std::vector<double> e =
+      space_study(tg, [&](Index cells) { return make_box_grid(flapfsi_test::taylor_green_box(tg, cells)); });
   const double p1 = order(e[0], e[1]), p2 = order(e[1], e[2]);
   std::printf("TG Cartesian space: errors %.3e %.3e %.3e, orders %.2f %.2f\n", e[0], e[1], e[2], p1, p2);
   CHECK(p1 >= 1.8);
@@ -60,22 +80,8 @@ TEST_CASE("Taylor-Green on Cartesian nodes: second order in time (Crank-Nicolson
 
 TEST_CASE("Taylor-Green with a meshless patch inside: second order in space") {
   const TaylorGreen tg;
-  const double T = 0.4;
-  FlowParams prm;
-  prm.tolerance = 1e-10;
-  prm.max_iterations = 100;
-  std::vector<double> e;
   std::vector<Index> meshless;
-  for (Index cells : {16, 32, 64}) {
-    MeshlessPatch patch;
-    patch.centre = Vec3(0.3 + 0.5 * M_PI, 0.3 + 0.5 * M_PI, 0.0);
-    patch.radius = 0.8;
-    FlowGrid g = make_box_grid(flapfsi_test::taylor_green_box(tg, cells), std::vector<MeshlessPatch>{patch},
-                               default_flow_stencil_options(2));
-    meshless.push_back(g.count(NodeOrigin::meshless) + g.count(NodeOrigin::cartesian_interface));
-    const int steps = static_cast<int>(cells / 4);
-    e.push_back(flapfsi_test::taylor_green_error(std::move(g), tg, T, steps, prm));
-  }
+  const std::vector<double> e = space_study(tg, [&](Index cells) { return patch_grid(tg, cells); }, &meshless);
   const double p1 = order(e[0], e[1]), p2 = order(e[1], e[2]);
   std::printf("TG meshless patch: GFD nodes %ld %ld %ld, errors %.3e %.3e %.3e, orders %.2f %.2f\n",
               static_cast<long>(meshless[0]), static_cast<long>(meshless[1]), static_cast<long>(meshless[2]),
@@ -101,11 +107,7 @@ TEST_CASE("Taylor-Green with a meshless patch: time error of order dt h^2 (total
   double first_diff[2] = {0.0, 0.0};
   int level = 0;
   for (Index cells : {32, 64}) {
-    MeshlessPatch patch;
-    patch.centre = Vec3(0.3 + 0.5 * M_PI, 0.3 + 0.5 * M_PI, 0.0);
-    patch.radius = 0.8;
-    const FlowGrid g = make_box_grid(flapfsi_test::taylor_green_box(tg, cells), std::vector<MeshlessPatch>{patch},
-                                     default_flow_stencil_options(2));
+    const FlowGrid g = patch_grid(tg, cells);
     std::vector<FlowState> s(3);
     const int steps[3] = {16, 32, 64};
     for (int k = 0; k < 3; ++k) flapfsi_test::taylor_green_error(g, tg, T, steps[k], prm, &s[static_cast<std::size_t>(k)]);

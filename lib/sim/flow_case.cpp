@@ -103,6 +103,7 @@ FlowRunSummary run_flow_to_directory(const CaseConfig& c, const std::string& dir
   s.gfd_nodes = g.count(flow::NodeOrigin::meshless) + g.count(flow::NodeOrigin::cartesian_interface) +
                 g.count(flow::NodeOrigin::meshless_surface);
   s.dt = solver.dt();
+  s.memory_bytes = solver.memory_bytes();
   s.has_body = c.flow_body.shape != "none";
   // Reference length for the coefficients: the diameter (2-D: force per unit span over
   // 0.5 U² D; U = 1).
@@ -239,10 +240,11 @@ FlowRunSummary run_flow_to_directory(const CaseConfig& c, const std::string& dir
         "{{\n  \"flapfsi_version\": \"{}\",\n  \"kind\": \"flow\",\n  \"status\": \"{}\",\n  \"message\": \"{}\",\n"
         "  \"steps\": {},\n  \"t_end\": {:.8e},\n  \"dt\": {:.6e},\n  \"reynolds\": {},\n  \"nodes\": {},\n"
         "  \"gfd_nodes\": {},\n  \"mean_projection_iterations\": {:.3f},\n  \"max_divergence\": {:.3e},\n"
-        "  \"ns_per_node_step\": {:.1f},\n  \"run_time_s\": {:.3f},\n  \"mean_cd\": {:.6f},\n  \"mean_cl\": {:.6f},\n"
+        "  \"ns_per_node_step\": {:.1f},\n  \"memory_bytes\": {},\n  \"memory_bytes_per_node\": {:.0f},\n  \"run_time_s\": {:.3f},\n  \"mean_cd\": {:.6f},\n  \"mean_cl\": {:.6f},\n"
         "  \"cd_amplitude\": {:.6f},\n  \"cl_amplitude\": {:.6f},\n  \"strouhal\": {:.6f},\n  \"shedding_periods\": {}\n}}\n",
         version(), s.status, json_escape(s.message), s.steps, s.t_end, s.dt, c.flow.reynolds, s.nodes, s.gfd_nodes,
-        s.mean_iterations, s.max_divergence, s.ns_per_node_step, s.wall_time_s, s.mean_cd, s.mean_cl, s.cd_amplitude,
+        s.mean_iterations, s.max_divergence, s.ns_per_node_step, s.memory_bytes,
+        static_cast<double>(s.memory_bytes) / static_cast<double>(s.nodes), s.wall_time_s, s.mean_cd, s.mean_cl, s.cd_amplitude,
         s.cl_amplitude, s.strouhal, s.shedding_periods);
     std::ofstream cf(fs::path(partial) / "case.toml");
     cf << to_toml(c);

@@ -24,6 +24,7 @@ struct FlowRunSummary {
   double ns_per_node_step = 0.0;
   double mean_iterations = 0.0;      ///< projection iterations per step
   double max_divergence = 0.0;       ///< at the last step, fluid nodes
+  std::size_t memory_bytes = 0;      ///< solver state: grid, stencils, fields, pressure factors
   // Body cases (over the second half of the run):
   bool has_body = false;
   double mean_cd = 0.0, mean_cl = 0.0, cl_amplitude = 0.0, cd_amplitude = 0.0;

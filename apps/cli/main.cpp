@@ -61,6 +61,17 @@ class Progress {
   int last_pct_ = -10;
 };
 
+// The end of a run: where the results are, and the exit code of its status (3 diverged, 130
+// interrupted, 0 otherwise).
+int finish_run(const std::string& out, const std::string& status, const std::string& message) {
+  fmt::print("  results in {}\n", out);
+  if (status == "diverged") {
+    fmt::print(stderr, "flapfsi: {}\n", message);
+    return 3;
+  }
+  return status == "interrupted" ? 130 : 0;
+}
+
 // Flow cases (flow.enabled = true): the projection solver on fixed geometry.
 int run_flow_case(const std::string& path, const flapfsi::sim::CaseConfig& c, std::string out, bool check_only) {
   using namespace flapfsi;
@@ -100,13 +111,7 @@ int run_flow_case(const std::string& path, const flapfsi::sim::CaseConfig& c, st
   if (s.has_body)
     fmt::print("  body: mean Cd {:.4f}, Cl amplitude {:.4f}, Strouhal {:.4f} (from {} periods)\n", s.mean_cd,
                s.cl_amplitude, s.strouhal, s.shedding_periods);
-  fmt::print("  results in {}\n", out);
-  if (s.status == "diverged") {
-    fmt::print(stderr, "flapfsi: {}\n", s.message);
-    return 3;
-  }
-  if (s.status == "interrupted") return 130;
-  return 0;
+  return finish_run(out, s.status, s.message);
 }
 
 int run_case(const std::string& path, const std::vector<std::string>& sets, std::string out, bool check_only) {
@@ -160,13 +165,7 @@ int run_case(const std::string& path, const std::vector<std::string>& sets, std:
   }
   fmt::print("  forward speed: final {:.3f} m/s, peak {:.3f} m/s; mean body angle over the last 3 beats {:.2f} deg\n",
              s.final_forward_speed_mps, s.peak_forward_speed_mps, s.mean_body_angle_last_beats_deg);
-  fmt::print("  results in {}\n", out);
-  if (s.status == "diverged") {
-    fmt::print(stderr, "flapfsi: {}\n", s.message);
-    return 3;
-  }
-  if (s.status == "interrupted") return 130;
-  return 0;
+  return finish_run(out, s.status, s.message);
 }
 
 }  // namespace

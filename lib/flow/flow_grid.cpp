@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <random>
 
 namespace flapfsi::flow {
@@ -246,11 +247,13 @@ struct Builder {
     }
     const gfd::StencilSet fd = gfd::lattice_difference_stencils(lat, fd_lattice);
     gfd::StencilSet gf(box.dim);
+    // One k-d tree over all nodes, for the GFD supports and the smallest node distance.
+    std::unique_ptr<gfd::NeighbourSearch> search;
+    if (!gfd_nodes.empty() || !extra.empty()) search = std::make_unique<gfd::NeighbourSearch>(g.x, box.dim);
     if (!gfd_nodes.empty()) {
       gfd::StencilOptions o = opts.stencil;
       o.fit.dim = box.dim;
-      gfd::NeighbourSearch search(g.x, box.dim);
-      gf = gfd::build_stencils(search, gfd_nodes, o);
+      gf = gfd::build_stencils(*search, gfd_nodes, o);
       if (opts.gradient_order != o.fit.order) {
         // Gradient weights from a lower-degree fit on the same supports (FlowStencilOptions).
         gfd::FitOptions fit2 = o.fit;
@@ -309,12 +312,11 @@ struct Builder {
     if (extra.empty()) {
       g.h_min = lat.h;
     } else {
-      gfd::NeighbourSearch search(g.x, box.dim);
       double dmin = lat.h;
       std::vector<Index> ids;
       std::vector<double> d2;
       for (const auto& e : extra) {
-        search.nearest(e.x, 2, ids, d2);
+        search->nearest(e.x, 2, ids, d2);
         if (d2.size() == 2) dmin = std::min(dmin, std::sqrt(d2[1]));
       }
       g.h_min = dmin;

@@ -3,9 +3,11 @@
 
 #include "flapfsi/core/version.hpp"
 #include "flapfsi/flow/output.hpp"
+#include "flapfsi/sim/output.hpp"
 
 #include <fmt/format.h>
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -31,15 +33,6 @@ flow::BoundaryCondition face_condition(const CaseConfig& c, const std::string& t
   if (type == "outflow") return flow::BoundaryCondition::outflow();
   if (type == "far_field") return flow::BoundaryCondition::far_field();
   return flow::BoundaryCondition::no_slip();
-}
-
-std::string json_escape(const std::string& s) {
-  std::string out;
-  for (char ch : s) {
-    if (ch == '"' || ch == '\\') out += '\\';
-    if (ch != '\n') out += ch;
-  }
-  return out;
 }
 
 }  // namespace
@@ -130,7 +123,8 @@ FlowRunSummary run_flow_to_directory(const CaseConfig& c, const std::string& dir
   double step_seconds = 0.0;
   try {
     while (solver.state().t < c.flow.t_end - 0.5 * solver.dt()) {
-      const VecX u0 = solver.state().u[0], u1 = solver.state().u[1];
+      std::array<VecX, 3> u_prev;  // only for the steady-state test
+      if (c.flow.steady_tolerance > 0.0) u_prev = solver.state().u;
       const auto ts = std::chrono::steady_clock::now();
       const flow::StepReport r = solver.step();
       step_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count();
@@ -161,7 +155,10 @@ FlowRunSummary run_flow_to_directory(const CaseConfig& c, const std::string& dir
         next_field += c.flow_output.fields_every;
       }
       if (c.flow.steady_tolerance > 0.0) {
-        const double rate = std::max((st.u[0] - u0).cwiseAbs().maxCoeff(), (st.u[1] - u1).cwiseAbs().maxCoeff()) / solver.dt();
+        double rate = 0.0;
+        for (int a = 0; a < g.dim; ++a)
+          rate = std::max(rate, (st.u[static_cast<std::size_t>(a)] - u_prev[static_cast<std::size_t>(a)]).cwiseAbs().maxCoeff());
+        rate /= solver.dt();
         if (rate < c.flow.steady_tolerance) {
           s.status = "steady";
           s.message = fmt::format("steady state: max|du|/dt = {:.3e} < {:.1e}", rate, c.flow.steady_tolerance);

@@ -131,6 +131,15 @@ void OutputDirectory::discard() {
   done_ = true;
 }
 
+std::string json_escape(const std::string& s) {
+  std::string out;
+  for (char ch : s) {
+    if (ch == '"' || ch == '\\') out += '\\';
+    if (ch != '\n') out += ch;
+  }
+  return out;
+}
+
 std::string summary_json(const RunSummary& s, const std::string& settings_json) {
   std::string trim = "null";
   if (s.trim) {
@@ -140,11 +149,7 @@ std::string summary_json(const RunSummary& s, const std::string& settings_json) 
         rad_to_deg(s.trim->stroke.stroke_amplitude), rad_to_deg(s.trim->stroke.stroke_mean),
         rad_to_deg(s.trim->body_angle_rad), s.trim->iterations, s.trim->residual_norm());
   }
-  std::string msg;
-  for (char ch : s.message) {
-    if (ch == '"' || ch == '\\') msg += '\\';
-    if (ch != '\n') msg += ch;
-  }
+  const std::string msg = json_escape(s.message);
   return fmt::format(
       "{{\n  \"flapfsi_version\": \"{}\",\n  \"status\": \"{}\",\n  \"message\": \"{}\",\n"
       "  \"steps\": {},\n  \"t_end_s\": {:.8e},\n  \"t_end_beats\": {:.6f},\n"

@@ -7,6 +7,8 @@
 
 #include "flapfsi/flow/output.hpp"
 
+#include <fmt/format.h>
+
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -43,32 +45,36 @@ TEST_CASE("bad flow input gets a clear error") {
 }
 
 TEST_CASE("a diverging step stops with FlowDivergence and keeps the last good state") {
-  FlowParams prm;
-  prm.reynolds = 1e4;
-  prm.dt = 0.02;
-  prm.max_iterations = 8;
-  prm.cfl_max = 1e9;
-  ProjectionSolver s(make_box_grid(flapfsi_test::cavity_box(32)), prm);
-  s.initialise([](const Vec3&, double) { return Vec3::Zero(); });
-  s.step();
-  const FlowState good = s.state();
-  // Far too large a step for the fixed-point iteration: the lid speed times dt is 20 cells.
-  FlowParams bad = prm;
+  // Far too large a step for the fixed-point iteration: the lid moves 20 cells per step.
+  FlowParams bad;
+  bad.reynolds = 1e4;
   bad.dt = 0.6;
+  bad.max_iterations = 8;
+  bad.cfl_max = 1e9;
   ProjectionSolver t(make_box_grid(flapfsi_test::cavity_box(32)), bad);
   t.initialise([](const Vec3&, double) { return Vec3::Zero(); });
+  long good_steps = 0;
   bool threw = false;
   try {
-    for (int k = 0; k < 20; ++k) t.step();
+    for (int k = 0; k < 20; ++k) {
+      t.step();
+      ++good_steps;
+    }
   } catch (const FlowDivergence& e) {
     threw = true;
     CHECK((e.reason() == "projection" || e.reason() == "nan" || e.reason() == "cfl"));
-    CHECK_THAT(std::string(e.what()), contains("at step"));
+    CHECK_THAT(std::string(e.what()), contains(fmt::format("at step {}", good_steps + 1)));
     CHECK_THAT(std::string(e.what()), contains("at node"));
-    CHECK(std::isfinite(t.state().u[0].cwiseAbs().maxCoeff()));
   }
-  CHECK(threw);
+  REQUIRE(threw);
+  // The state is the last accepted step: its step count and time, finite fields.
+  CHECK(t.state().step == good_steps);
+  CHECK(t.state().t == Approx(good_steps * bad.dt));
+  CHECK(std::isfinite(t.state().u[0].cwiseAbs().maxCoeff()));
+  CHECK(std::isfinite(t.state().p.cwiseAbs().maxCoeff()));
   // The CFL guard.
+  FlowParams prm;
+  prm.reynolds = 1e4;
   FlowParams cfl = prm;
   cfl.dt = 0.2;
   cfl.cfl_max = 1.0;
@@ -84,7 +90,6 @@ TEST_CASE("a diverging step stops with FlowDivergence and keeps the last good st
     CHECK_THAT(std::string(e.what()), contains("exceeds cfl_max"));
   }
   CHECK(c.state().step == before);
-  CHECK(good.step == 1);
 }
 
 TEST_CASE("Krylov and direct pressure solves agree; the singular pressure has zero mean") {

@@ -47,6 +47,9 @@ class OutputDirectory {
   bool done_ = false;
 };
 
+/// `s` as the body of a JSON string: quotes and backslashes escaped, newlines dropped.
+std::string json_escape(const std::string& s);
+
 /// Writes the summary as JSON text.
 std::string summary_json(const RunSummary& s, const std::string& settings_json);
 

@@ -4,6 +4,7 @@
 #include "flapfsi/linalg/csr_matrix.hpp"
 #include "flapfsi/linalg/direct.hpp"
 #include "flapfsi/linalg/factory.hpp"
+#include "flapfsi/linalg/hybrid.hpp"
 #include "flapfsi/linalg/krylov.hpp"
 #include "flapfsi/linalg/multigrid.hpp"
 #include "flapfsi/linalg/operator.hpp"

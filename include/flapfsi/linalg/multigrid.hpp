@@ -14,6 +14,7 @@
 #pragma once
 
 #include "flapfsi/core/error.hpp"
+#include "flapfsi/linalg/hybrid.hpp"
 #include "flapfsi/linalg/solver.hpp"
 #include "flapfsi/linalg/stencil.hpp"
 
@@ -125,10 +126,16 @@ class MultigridPreconditioner final : public Preconditioner<Space> {
   explicit MultigridPreconditioner(const SolverParams& params) : params_(params) {}
 
   void setup(const LinearOperator<Space>& A) override {
+    if (const auto* H = dynamic_cast<const HybridOperator<Space>*>(&A)) {
+      if (!hybrid_) hybrid_ = std::make_shared<HybridMultigrid<Space>>(params_);
+      hybrid_->setup(*H);
+      return;
+    }
+    hybrid_.reset();
     const auto* S = dynamic_cast<const StencilOperator<Space>*>(&A);
     FLAPFSI_CHECK(S != nullptr, ConfigError,
-                  "multigrid preconditioner: expected a StencilOperator (the Cartesian block), got "
-                  "{}; use preconditioner \"jacobi\" for assembled matrices",
+                  "multigrid preconditioner: expected a StencilOperator or a HybridOperator (a "
+                  "Cartesian block), got {}; use preconditioner \"jacobi\" for assembled matrices",
                   A.describe());
     levels_.clear();
     StencilGrid g = S->grid();
@@ -160,11 +167,15 @@ class MultigridPreconditioner final : public Preconditioner<Space> {
   }
 
   void apply(const Vector<Space>& r, const Vector<Space>& z) const override {
+    if (hybrid_) {
+      hybrid_->apply(r, z);
+      return;
+    }
     FLAPFSI_CHECK(!levels_.empty(), InternalError, "multigrid: apply() before setup()");
     vcycle(0, r, z);
   }
   std::string name() const override { return "multigrid"; }
-  int levels() const { return static_cast<int>(levels_.size()); }
+  int levels() const { return hybrid_ ? hybrid_->levels() : static_cast<int>(levels_.size()); }
 
  private:
   struct Level {
@@ -206,6 +217,7 @@ class MultigridPreconditioner final : public Preconditioner<Space> {
   std::vector<Level> levels_;
   MgFaces faces_{};
   bool singular_ = false;
+  std::shared_ptr<HybridMultigrid<Space>> hybrid_;  // set when preconditioning a HybridOperator
 };
 
 }  // namespace flapfsi::linalg

@@ -1,0 +1,565 @@
+// The hybrid operator of the reference method's pressure system (DESIGN.md §3): a
+// matrix-free Laplacian on the rows of a uniform vertex lattice (the Cartesian block) plus
+// CSR rows for everything else (box-boundary rows, Cartesian interface rows, meshless rows),
+// and the vertex-centred geometric multigrid that preconditions its Cartesian block.
+//
+// Unknowns: the lattice nodes first, in lattice order (node (i, j, k) has index
+// i + nx (j + ny k)), then `extra` unknowns that have no lattice node (meshless nodes).
+// Every lattice node is one of
+//   RowKind::stencil   y_i = stencil_scale · (∇²_h x)_i, the 5-/7-point Laplacian with all
+//                      lattice neighbours (the node must not lie on the lattice boundary);
+//   RowKind::csr       an assembled row (any columns);
+//   RowKind::inactive  y_i = x_i (a hole: a lattice node covered by a solid or a cloud).
+// Extra unknowns always have assembled rows.
+//
+// The multigrid works on the whole lattice with the discrete Laplacian A_L = −∇²_h
+// (vertex-centred: a Neumann face mirrors the interior neighbour, u_{−1} = u_1; a Dirichlet
+// face makes its nodes identity rows). As a preconditioner of the hybrid operator it maps
+// the residual of lattice row i into A_L's units with a weight `lattice_weight[i]`
+// (−1/stencil_scale on stencil rows; 2/h on a one-sided Neumann row n·∇p = g, which is what
+// the mirror row (2p₀ − 2p₁)/h² ≈ (2/h) ∂p/∂n says; 0 hands the row to Jacobi), runs one
+// V-cycle on the lattice, reads the correction back on the lattice rows it fed and applies
+// Jacobi (z_i = r_i / A_ii) on every other row. Inactive lattice nodes are fluid to the
+// multigrid (a fictitious-domain approximation): the Krylov method corrects the difference.
+// When every lattice face is Neumann the lattice problem is singular (constants); solve the
+// singular hybrid system itself with a compatible right-hand side (b in the range of A, as the
+// flow solver makes it) rather than a pinned one: the V-cycle returns zero-mean corrections and
+// the Krylov space stays in the range of A. (Pinning a node instead puts a point source at the
+// pin into every incompatible Krylov vector, which no lattice smoother represents; measured:
+// BiCGStab diverges.)
+#pragma once
+
+#include "flapfsi/core/error.hpp"
+#include "flapfsi/linalg/operator.hpp"
+#include "flapfsi/linalg/solver.hpp"
+#include "flapfsi/linalg/stencil.hpp"
+
+#include <fmt/format.h>
+
+#include <array>
+#include <atomic>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace flapfsi::linalg {
+
+/// A uniform vertex lattice: nx × ny (× nz) nodes with spacing h, a boundary type per face.
+struct VertexLattice {
+  int nx = 3, ny = 3, nz = 1;  ///< nodes per direction; nz = 1 is 2-D
+  double h = 1.0;
+  std::array<Boundary, 6> bc{Boundary::neumann, Boundary::neumann, Boundary::neumann,
+                             Boundary::neumann, Boundary::neumann, Boundary::neumann};
+
+  int dim() const { return nz == 1 ? 2 : 3; }
+  Index size() const { return static_cast<Index>(nx) * ny * nz; }
+  bool all_neumann() const;
+  /// ConfigError for fewer than 3 nodes per direction (nz: 1 or >= 3) or h <= 0.
+  void validate() const;
+};
+
+/// Plain-data form captured by kernels.
+struct VertexCoeffs {
+  int nx, ny, nz;
+  double c;          ///< 1 / h²
+  int dirichlet[6];  ///< face f is Dirichlet
+};
+
+VertexCoeffs vertex_coeffs(const VertexLattice& lattice);
+
+namespace detail {
+KOKKOS_INLINE_FUNCTION bool vertex_fixed(const VertexCoeffs& c, int i, int j, int k) {
+  return (i == 0 && c.dirichlet[0]) || (i == c.nx - 1 && c.dirichlet[1]) ||
+         (j == 0 && c.dirichlet[2]) || (j == c.ny - 1 && c.dirichlet[3]) ||
+         (c.nz > 1 && ((k == 0 && c.dirichlet[4]) || (k == c.nz - 1 && c.dirichlet[5])));
+}
+
+/// Row (i, j, k) of A_L = −∇²_h: A x = d x_id − s.
+template <class View>
+KOKKOS_INLINE_FUNCTION void vertex_row(const VertexCoeffs& c, const View& x, int i, int j, int k,
+                                       double& d, double& s) {
+  if (vertex_fixed(c, i, j, k)) {
+    d = 1.0;
+    s = 0.0;
+    return;
+  }
+  const int sy = c.nx, sz = c.nx * c.ny;
+  const int id = i + sy * j + sz * k;
+  double acc = (i > 0 ? x(id - 1) : x(id + 1)) + (i < c.nx - 1 ? x(id + 1) : x(id - 1)) +
+               (j > 0 ? x(id - sy) : x(id + sy)) + (j < c.ny - 1 ? x(id + sy) : x(id - sy));
+  int dirs = 2;
+  if (c.nz > 1) {
+    acc += (k > 0 ? x(id - sz) : x(id + sz)) + (k < c.nz - 1 ? x(id + sz) : x(id - sz));
+    dirs = 3;
+  }
+  d = 2.0 * dirs * c.c;
+  s = c.c * acc;
+}
+
+KOKKOS_INLINE_FUNCTION int vertex_mirror(int i, int n) { return i < 0 ? -i : (i >= n ? 2 * (n - 1) - i : i); }
+}  // namespace detail
+
+/// One red-black Gauss–Seidel half sweep of A_L x = b on nodes with (i + j + k) % 2 == color.
+template <class Space>
+void vertex_rbgs_half_sweep(const VertexCoeffs& c, const Vector<Space>& b, const Vector<Space>& x,
+                            int color) {
+  Kokkos::parallel_for(
+      "flapfsi::linalg::vertex_rbgs", Kokkos::RangePolicy<Space>(0, c.ny * c.nz),
+      KOKKOS_LAMBDA(const int line) {
+        const int j = line % c.ny, k = line / c.ny;
+        for (int i = (j + k + color) & 1; i < c.nx; i += 2) {
+          double d, s;
+          detail::vertex_row(c, x, i, j, k, d, s);
+          const int id = i + c.nx * line;
+          x(id) = (b(id) + s) / d;
+        }
+      });
+}
+
+/// r = b − A_L x.
+template <class Space>
+void vertex_residual(const VertexCoeffs& c, const Vector<Space>& b, const Vector<Space>& x,
+                     const Vector<Space>& r) {
+  Kokkos::parallel_for(
+      "flapfsi::linalg::vertex_residual", Kokkos::RangePolicy<Space>(0, c.ny * c.nz),
+      KOKKOS_LAMBDA(const int line) {
+        const int j = line % c.ny, k = line / c.ny;
+        for (int i = 0; i < c.nx; ++i) {
+          double d, s;
+          detail::vertex_row(c, x, i, j, k, d, s);
+          const int id = i + c.nx * line;
+          r(id) = b(id) - (d * x(id) - s);
+        }
+      });
+}
+
+/// Coarse b = full weighting (1/4, 1/2, 1/4 per direction, mirrored at the faces) of r;
+/// zero on Dirichlet nodes.
+template <class Space>
+void vertex_restrict(const VertexCoeffs& f, const VertexCoeffs& cc, const Vector<Space>& r,
+                     const Vector<Space>& bc) {
+  Kokkos::parallel_for(
+      "flapfsi::linalg::vertex_restrict", Kokkos::RangePolicy<Space>(0, cc.nx * cc.ny * cc.nz),
+      KOKKOS_LAMBDA(const int id) {
+        const int I = id % cc.nx, J = (id / cc.nx) % cc.ny, K = id / (cc.nx * cc.ny);
+        if (detail::vertex_fixed(cc, I, J, K)) {
+          bc(id) = 0.0;
+          return;
+        }
+        const double w[3] = {0.25, 0.5, 0.25};
+        const int kr = f.nz > 1 ? 1 : 0;
+        double s = 0.0;
+        for (int c = -kr; c <= kr; ++c) {
+          const int k = detail::vertex_mirror(2 * K + c, f.nz);
+          const double wz = kr ? w[c + 1] : 1.0;
+          for (int b = -1; b <= 1; ++b) {
+            const int j = detail::vertex_mirror(2 * J + b, f.ny);
+            for (int a = -1; a <= 1; ++a) {
+              const int i = detail::vertex_mirror(2 * I + a, f.nx);
+              s += wz * w[b + 1] * w[a + 1] * r(i + f.nx * (j + f.ny * k));
+            }
+          }
+        }
+        bc(id) = s;
+      });
+}
+
+/// x += P xc (linear interpolation: coincident nodes copy, midpoints average).
+template <class Space>
+void vertex_prolong_add(const VertexCoeffs& f, const VertexCoeffs& cc, const Vector<Space>& xc,
+                        const Vector<Space>& x) {
+  Kokkos::parallel_for(
+      "flapfsi::linalg::vertex_prolong", Kokkos::RangePolicy<Space>(0, f.ny * f.nz),
+      KOKKOS_LAMBDA(const int line) {
+        const int j = line % f.ny, k = line / f.ny;
+        const int J0 = j / 2, J1 = (j & 1) ? J0 + 1 : J0;
+        const int K0 = k / 2, K1 = (k & 1) ? K0 + 1 : K0;
+        const double wj = (j & 1) ? 0.5 : 1.0, wk = (k & 1) ? 0.5 : 1.0;
+        const int nj = (j & 1) ? 2 : 1, nk = (k & 1) ? 2 : 1;
+        for (int i = 0; i < f.nx; ++i) {
+          const int I0 = i / 2, I1 = (i & 1) ? I0 + 1 : I0;
+          const double wi = (i & 1) ? 0.5 : 1.0;
+          const int ni = (i & 1) ? 2 : 1;
+          double v = 0.0;
+          for (int c = 0; c < nk; ++c)
+            for (int b = 0; b < nj; ++b)
+              for (int a = 0; a < ni; ++a)
+                v += xc((a ? I1 : I0) + cc.nx * ((b ? J1 : J0) + cc.ny * (c ? K1 : K0)));
+          x(i + f.nx * line) += wi * wj * wk * v;
+        }
+      });
+}
+
+/// Kind of a lattice row of the HybridOperator.
+enum class RowKind : std::uint8_t { stencil = 0, csr = 1, inactive = 2 };
+
+namespace detail {
+/// y_i = scale ∇²_h x on stencil rows, x_i on inactive rows (CSR rows untouched).
+template <class Space>
+void hybrid_lattice_apply(const VertexCoeffs& c, double scale,
+                          const Kokkos::View<const std::uint8_t*, typename Space::memory_space>& kind,
+                          const Vector<Space>& x, const Vector<Space>& y) {
+  Kokkos::parallel_for(
+      "flapfsi::linalg::hybrid_lattice_apply", Kokkos::RangePolicy<Space>(0, c.ny * c.nz),
+      KOKKOS_LAMBDA(const int line) {
+        const int sy = c.nx, sz = c.nx * c.ny;
+        const double w = scale * c.c;
+        const double wc = -2.0 * (c.nz > 1 ? 3.0 : 2.0) * w;
+        const bool three_d = c.nz > 1;
+        for (int i = 0; i < c.nx; ++i) {
+          const int id = i + c.nx * line;
+          const std::uint8_t kd = kind(id);
+          if (kd == 0) {
+            double s = x(id - 1) + x(id + 1) + x(id - sy) + x(id + sy);
+            if (three_d) s += x(id - sz) + x(id + sz);
+            y(id) = w * s + wc * x(id);
+          } else if (kd == 2) {
+            y(id) = x(id);
+          }
+        }
+      });
+}
+
+template <class Space>
+void hybrid_csr_apply(const Kokkos::View<const int*, typename Space::memory_space>& row_of,
+                      const Kokkos::View<const int*, typename Space::memory_space>& rowptr,
+                      const Kokkos::View<const int*, typename Space::memory_space>& colind,
+                      const Kokkos::View<const double*, typename Space::memory_space>& values,
+                      const Vector<Space>& x, const Vector<Space>& y) {
+  Kokkos::parallel_for(
+      "flapfsi::linalg::hybrid_csr_apply", Kokkos::RangePolicy<Space>(0, row_of.extent(0)),
+      KOKKOS_LAMBDA(const int r) {
+        double s = 0.0;
+        for (int k = rowptr(r); k < rowptr(r + 1); ++k) s += values(k) * x(colind(k));
+        y(row_of(r)) = s;
+      });
+}
+
+template <class T, class Mem>
+Kokkos::View<const T*, Mem> to_view(const std::string& label, const std::vector<T>& v) {
+  Kokkos::View<T*, Mem> d(label, v.size());
+  auto h = Kokkos::create_mirror_view(d);
+  for (std::size_t i = 0; i < v.size(); ++i) h(i) = v[i];
+  Kokkos::deep_copy(d, h);
+  return d;
+}
+
+std::uint64_t next_operator_id();
+}  // namespace detail
+
+/// The rows of a HybridOperator as given on the host.
+struct HybridRows {
+  VertexLattice lattice;
+  double stencil_scale = -1.0;      ///< stencil rows are stencil_scale · ∇²_h (−1: A = −∇²_h)
+  std::vector<RowKind> kind;        ///< one per lattice node
+  Index extra = 0;                  ///< unknowns after the lattice (meshless nodes)
+  /// The assembled rows: CSR of size (lattice + extra) square; rows of stencil/inactive
+  /// lattice nodes must be empty.
+  HostCsr csr;
+  /// Preconditioner weights (one per lattice node), see the file comment; empty: −1 /
+  /// stencil_scale on stencil rows, A_L's diagonal / A_ii on CSR rows with off-diagonal
+  /// entries, 0 (Jacobi) on rows that are only a diagonal entry (pinned or Dirichlet nodes).
+  std::vector<double> lattice_weight;
+
+  Index size() const { return lattice.size() + extra; }
+  /// ConfigError / DimensionError naming the first inconsistency.
+  void validate() const;
+};
+
+template <class Space = DefaultSpace>
+class HybridOperator final : public LinearOperator<Space> {
+ public:
+  using memory_space = typename Space::memory_space;
+  using vector_type = Vector<Space>;
+
+  explicit HybridOperator(HybridRows rows) : rows_(std::move(rows)), id_(detail::next_operator_id()) {
+    rows_.validate();
+    coeffs_ = vertex_coeffs(rows_.lattice);
+    std::vector<std::uint8_t> k(rows_.kind.size());
+    for (std::size_t i = 0; i < k.size(); ++i) k[i] = static_cast<std::uint8_t>(rows_.kind[i]);
+    kind_ = detail::to_view<std::uint8_t, memory_space>("flapfsi::linalg::hybrid_kind", k);
+    // compact CSR of the non-empty rows
+    std::vector<int> row_of, rowptr{0}, colind;
+    std::vector<double> values;
+    const HostCsr& A = rows_.csr;
+    for (Index i = 0; i < A.rows; ++i) {
+      const int b = A.rowptr[static_cast<std::size_t>(i)], e = A.rowptr[static_cast<std::size_t>(i) + 1];
+      if (b == e) continue;
+      row_of.push_back(static_cast<int>(i));
+      for (int q = b; q < e; ++q) {
+        colind.push_back(A.colind[static_cast<std::size_t>(q)]);
+        values.push_back(A.values[static_cast<std::size_t>(q)]);
+      }
+      rowptr.push_back(static_cast<int>(colind.size()));
+    }
+    csr_rows_ = static_cast<Index>(row_of.size());
+    row_of_ = detail::to_view<int, memory_space>("flapfsi::linalg::hybrid_row_of", row_of);
+    rowptr_ = detail::to_view<int, memory_space>("flapfsi::linalg::hybrid_rowptr", rowptr);
+    colind_ = detail::to_view<int, memory_space>("flapfsi::linalg::hybrid_colind", colind);
+    values_ = detail::to_view<double, memory_space>("flapfsi::linalg::hybrid_values", values);
+  }
+
+  Index rows() const override { return rows_.size(); }
+  void apply(const vector_type& x, const vector_type& y) const override {
+    detail::hybrid_lattice_apply<Space>(coeffs_, rows_.stencil_scale, kind_, x, y);
+    if (csr_rows_ > 0) detail::hybrid_csr_apply<Space>(row_of_, rowptr_, colind_, values_, x, y);
+  }
+  void diagonal(const vector_type& d) const override {
+    const auto host = host_diagonal();
+    auto h = Kokkos::create_mirror_view(d);
+    for (std::size_t i = 0; i < host.size(); ++i) h(i) = host[i];
+    Kokkos::deep_copy(d, h);
+  }
+  HostCsr to_host_csr() const override;
+  std::string describe() const override {
+    return fmt::format("hybrid operator: {}-D lattice {}x{}x{} (h = {:.4g}) + {} extra unknowns, "
+                       "{} assembled rows",
+                       rows_.lattice.dim(), rows_.lattice.nx, rows_.lattice.ny, rows_.lattice.nz,
+                       rows_.lattice.h, rows_.extra, csr_rows_);
+  }
+
+  const HybridRows& host_rows() const { return rows_; }
+  /// Distinguishes operators for preconditioner caching (unique per construction).
+  std::uint64_t id() const { return id_; }
+  Index assembled_rows() const { return csr_rows_; }
+  Index assembled_nonzeros() const { return static_cast<Index>(values_.extent(0)); }
+  /// Bytes held on the device: kinds, compact CSR.
+  std::size_t memory_bytes() const {
+    return kind_.extent(0) + 4 * (row_of_.extent(0) + rowptr_.extent(0) + colind_.extent(0)) +
+           8 * values_.extent(0);
+  }
+  std::vector<double> host_diagonal() const;
+
+ private:
+  HybridRows rows_;
+  std::uint64_t id_;
+  VertexCoeffs coeffs_{};
+  Index csr_rows_ = 0;
+  Kokkos::View<const std::uint8_t*, memory_space> kind_;
+  Kokkos::View<const int*, memory_space> row_of_, rowptr_, colind_;
+  Kokkos::View<const double*, memory_space> values_;
+};
+
+/// An assembled square matrix whose unknowns are the lattice's nodes (lattice order) followed
+/// by others, split into hybrid rows: a lattice row equal to stencil_scale · ∇²_h (centre and
+/// its 4/6 lattice neighbours, to `rtol` relative) becomes a stencil row, a lattice row that is
+/// exactly the identity and that no other row refers to becomes inactive, everything else stays
+/// assembled. lattice_weight is left empty (the defaults).
+HybridRows hybrid_from_csr(const HostCsr& A, const VertexLattice& lattice, double stencil_scale,
+                           double rtol = 1e-12);
+
+/// The hybrid operator's rows assembled (host; tests and direct solvers).
+HostCsr assemble_hybrid(const HybridRows& rows);
+/// Its diagonal (host).
+std::vector<double> hybrid_diagonal(const HybridRows& rows);
+
+template <class Space>
+HostCsr HybridOperator<Space>::to_host_csr() const {
+  return assemble_hybrid(rows_);
+}
+template <class Space>
+std::vector<double> HybridOperator<Space>::host_diagonal() const {
+  return hybrid_diagonal(rows_);
+}
+
+/// Vertex-centred multigrid V-cycle for A_L on a VertexLattice: levels halve the intervals
+/// while every direction has an even number of them and the coarse lattice keeps >= 3 nodes
+/// per direction; coarse operators rediscretised with 2h; red-black Gauss–Seidel smoothing
+/// (pre: red, black; post: black, red); full-weighting restriction, linear prolongation;
+/// mg_coarse_sweeps sweeps on the coarsest level. All-Neumann: the coarsest right-hand side
+/// is made compatible with A_L's left null vector (the trapezoidal weights) and its result
+/// shifted to zero mean.
+template <class Space = DefaultSpace>
+class VertexMultigrid {
+ public:
+  VertexMultigrid() = default;
+  VertexMultigrid(const VertexLattice& lattice, const SolverParams& params) { setup(lattice, params); }
+
+  void setup(const VertexLattice& lattice, const SolverParams& params) {
+    lattice.validate();
+    params_ = params;
+    levels_.clear();
+    VertexLattice g = lattice;
+    const int max_levels = params.mg_max_levels > 0 ? params.mg_max_levels : 64;
+    while (true) {
+      Level L;
+      L.c = vertex_coeffs(g);
+      L.b = Vector<Space>("flapfsi::linalg::vmg_b", static_cast<std::size_t>(g.size()));
+      L.x = Vector<Space>("flapfsi::linalg::vmg_x", static_cast<std::size_t>(g.size()));
+      L.r = Vector<Space>("flapfsi::linalg::vmg_r", static_cast<std::size_t>(g.size()));
+      levels_.push_back(L);
+      auto halves = [](int n) { return (n - 1) % 2 == 0 && (n - 1) / 2 + 1 >= 3; };
+      const bool ok = halves(g.nx) && halves(g.ny) && (g.dim() == 2 || halves(g.nz));
+      if (!ok || static_cast<int>(levels_.size()) >= max_levels) break;
+      g.nx = (g.nx - 1) / 2 + 1;
+      g.ny = (g.ny - 1) / 2 + 1;
+      if (g.dim() == 3) g.nz = (g.nz - 1) / 2 + 1;
+      g.h *= 2.0;
+    }
+    singular_ = lattice.all_neumann();
+    if (singular_) {
+      const VertexCoeffs& c = levels_.back().c;
+      std::vector<double> w(static_cast<std::size_t>(c.nx) * c.ny * c.nz);
+      for (int k = 0; k < c.nz; ++k)
+        for (int j = 0; j < c.ny; ++j)
+          for (int i = 0; i < c.nx; ++i) {
+            double v = 1.0;
+            if (i == 0 || i == c.nx - 1) v *= 0.5;
+            if (j == 0 || j == c.ny - 1) v *= 0.5;
+            if (c.nz > 1 && (k == 0 || k == c.nz - 1)) v *= 0.5;
+            w[static_cast<std::size_t>(i + c.nx * (j + c.ny * k))] = v;
+          }
+      double sw = 0.0;
+      for (double v : w) sw += v;
+      for (double& v : w) v /= sw;
+      coarse_left_ = Vector<Space>("flapfsi::linalg::vmg_left", w.size());
+      auto h = Kokkos::create_mirror_view(coarse_left_);
+      for (std::size_t i = 0; i < w.size(); ++i) h(i) = w[i];
+      Kokkos::deep_copy(coarse_left_, h);
+    }
+  }
+
+  int levels() const { return static_cast<int>(levels_.size()); }
+  /// The finest level's right-hand side / solution buffers (callers fill b, read x).
+  const Vector<Space>& rhs() const { return levels_.front().b; }
+  const Vector<Space>& solution() const { return levels_.front().x; }
+  /// One V-cycle from x = 0 on the finest level: solution() ≈ A_L⁻¹ rhs().
+  void vcycle() const { vcycle(0); }
+  std::size_t memory_bytes() const {
+    std::size_t s = 0;
+    for (const auto& L : levels_) s += 3 * 8 * L.b.extent(0);
+    return s;
+  }
+
+ private:
+  struct Level {
+    VertexCoeffs c;
+    Vector<Space> b, x, r;
+  };
+
+  void smooth(const Level& L, int sweeps, bool reverse) const {
+    for (int s = 0; s < sweeps; ++s) {
+      vertex_rbgs_half_sweep<Space>(L.c, L.b, L.x, reverse ? 1 : 0);
+      vertex_rbgs_half_sweep<Space>(L.c, L.b, L.x, reverse ? 0 : 1);
+    }
+  }
+
+  void vcycle(std::size_t l) const {
+    const Level& L = levels_[l];
+    Kokkos::deep_copy(L.x, 0.0);
+    if (l + 1 == levels_.size()) {
+      if (singular_) {
+        const double m = dot<Space>(coarse_left_, L.b);
+        Kokkos::View<double*, typename Space::memory_space> b = L.b;
+        Kokkos::parallel_for(
+            "flapfsi::linalg::vmg_compatible", Kokkos::RangePolicy<Space>(0, b.extent(0)),
+            KOKKOS_LAMBDA(const int i) { b(i) -= m; });
+      }
+      const int half = (params_.mg_coarse_sweeps + 1) / 2;
+      smooth(L, half, false);
+      smooth(L, half, true);
+      if (singular_) project_zero_mean<Space>(L.x);
+      return;
+    }
+    const Level& C = levels_[l + 1];
+    smooth(L, params_.mg_pre_sweeps, false);
+    vertex_residual<Space>(L.c, L.b, L.x, L.r);
+    vertex_restrict<Space>(L.c, C.c, L.r, C.b);
+    vcycle(l + 1);
+    vertex_prolong_add<Space>(L.c, C.c, C.x, L.x);
+    smooth(L, params_.mg_post_sweeps, true);
+  }
+
+  SolverParams params_;
+  std::vector<Level> levels_;
+  bool singular_ = false;
+  Vector<Space> coarse_left_;
+};
+
+namespace detail {
+/// b_L = w ⊙ r on the lattice (w = 0: not fed).
+template <class Space>
+void hybrid_to_lattice(const Vector<Space>& w, const Vector<Space>& r, const Vector<Space>& bl) {
+  Kokkos::parallel_for(
+      "flapfsi::linalg::hybrid_to_lattice", Kokkos::RangePolicy<Space>(0, bl.extent(0)),
+      KOKKOS_LAMBDA(const int i) { bl(i) = w(i) * r(i); });
+}
+/// z = x_L where w != 0, r / A_ii elsewhere (and on the extra unknowns).
+template <class Space>
+void hybrid_from_lattice(const Vector<Space>& w, const Vector<Space>& inv_diag,
+                         const Vector<Space>& xl, const Vector<Space>& r, const Vector<Space>& z) {
+  const int nl = static_cast<int>(xl.extent(0));
+  Kokkos::parallel_for(
+      "flapfsi::linalg::hybrid_from_lattice", Kokkos::RangePolicy<Space>(0, z.extent(0)),
+      KOKKOS_LAMBDA(const int i) {
+        if (i < nl && w(i) != 0.0) z(i) = xl(i);
+        else z(i) = inv_diag(i) * r(i);
+      });
+}
+}  // namespace detail
+
+/// Multigrid on the Cartesian block + Jacobi on the other rows of a HybridOperator (see the
+/// file comment). Built once per operator (cached by HybridOperator::id()).
+template <class Space = DefaultSpace>
+class HybridMultigrid {
+ public:
+  explicit HybridMultigrid(const SolverParams& params) : params_(params) {}
+
+  void setup(const HybridOperator<Space>& A) {
+    if (A.id() == built_for_) return;
+    const HybridRows& R = A.host_rows();
+    mg_.setup(R.lattice, params_);
+    const std::vector<double> diag = A.host_diagonal();
+    const Index nl = R.lattice.size();
+    std::vector<double> w(static_cast<std::size_t>(nl), 0.0), inv(diag.size(), 0.0);
+    const VertexCoeffs c = vertex_coeffs(R.lattice);
+    for (std::size_t i = 0; i < diag.size(); ++i) {
+      FLAPFSI_CHECK(diag[i] != 0.0 && std::isfinite(diag[i]), NumericalError,
+                    "multigrid preconditioner (hybrid operator): expected a non-zero finite "
+                    "diagonal, row {} has {}; fix the matrix or use preconditioner \"none\"",
+                    i, diag[i]);
+      inv[i] = 1.0 / diag[i];
+    }
+    for (Index i = 0; i < nl; ++i) {
+      const auto s = static_cast<std::size_t>(i);
+      if (!R.lattice_weight.empty()) {
+        w[s] = R.lattice_weight[s];
+      } else if (R.kind[s] == RowKind::stencil) {
+        w[s] = -1.0 / R.stencil_scale;
+      } else if (R.kind[s] == RowKind::csr && R.csr.rowptr[s + 1] - R.csr.rowptr[s] > 1) {
+        const auto ijk = std::array<int, 3>{static_cast<int>(i % c.nx), static_cast<int>((i / c.nx) % c.ny),
+                                            static_cast<int>(i / (static_cast<Index>(c.nx) * c.ny))};
+        const double dl = detail::vertex_fixed(c, ijk[0], ijk[1], ijk[2]) ? 1.0 : 2.0 * R.lattice.dim() * c.c;
+        w[s] = dl / diag[s];
+      }
+    }
+    weight_ = to_vector(w, "flapfsi::linalg::hmg_weight");
+    inv_diag_ = to_vector(inv, "flapfsi::linalg::hmg_inv_diag");
+    built_for_ = A.id();
+  }
+
+  void apply(const Vector<Space>& r, const Vector<Space>& z) const {
+    detail::hybrid_to_lattice<Space>(weight_, r, mg_.rhs());
+    mg_.vcycle();
+    detail::hybrid_from_lattice<Space>(weight_, inv_diag_, mg_.solution(), r, z);
+  }
+  int levels() const { return mg_.levels(); }
+  std::size_t memory_bytes() const { return mg_.memory_bytes() + 8 * (weight_.extent(0) + inv_diag_.extent(0)); }
+
+ private:
+  Vector<Space> to_vector(const std::vector<double>& v, const char* label) const {
+    Vector<Space> d(std::string(label), v.size());
+    auto h = Kokkos::create_mirror_view(d);
+    for (std::size_t i = 0; i < v.size(); ++i) h(i) = v[i];
+    Kokkos::deep_copy(d, h);
+    return d;
+  }
+
+  SolverParams params_;
+  VertexMultigrid<Space> mg_;
+  Vector<Space> weight_, inv_diag_;
+  std::uint64_t built_for_ = 0;
+};
+
+}  // namespace flapfsi::linalg

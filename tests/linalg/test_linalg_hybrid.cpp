@@ -1,0 +1,255 @@
+// The hybrid operator (matrix-free lattice Laplacian + assembled rows) and its multigrid
+// preconditioner: the operator equals its assembled form, the row classification of an
+// assembled lattice matrix is right, and multigrid-preconditioned BiCGStab agrees with UMFPACK
+// on flow-like pressure systems (one-sided Neumann box rows, a hole with extra unknowns, a
+// pinned node or a Dirichlet face) in a bounded, nearly size-independent iteration count.
+#include "catch.hpp"
+
+#include "linalg_test_util.hpp"
+
+#include "flapfsi/core/log.hpp"
+
+#include <array>
+#include <map>
+
+using namespace linalg_test;
+using Space = flapfsi::linalg::DefaultSpace;
+
+namespace {
+
+// A pressure-like system on the vertex lattice of the unit square/cube, n nodes per direction:
+// +∇² on interior nodes, one-sided second-order n·∇p on box faces (first face in x_lo..z_hi
+// order), optionally a ball hole of radius `hole` at the centre whose lattice nodes are
+// inactive (identity rows) and replaced by extra unknowns coupled to the nodes around it, and
+// either a pinned node or a Dirichlet x_hi face.
+struct Problem {
+  VertexLattice lattice;
+  HostCsr A;                      // assembled, lattice order + extras
+  std::vector<double> weight;     // preconditioner weights (as the flow solver sets them)
+  Index holes = 0, extras = 0;
+  Index pin = -1;
+};
+
+Problem make_problem(int dim, int n, double hole, bool dirichlet_x_hi, bool pinned = true) {
+  Problem P;
+  VertexLattice& L = P.lattice;
+  L.nx = L.ny = n;
+  L.nz = dim == 3 ? n : 1;
+  L.h = 1.0 / (n - 1);
+  if (dirichlet_x_hi) L.bc[1] = Boundary::dirichlet;
+  const double h = L.h, c = 1.0 / (h * h);
+  const Index nl = L.size();
+  auto ijk = [&](Index i) {
+    return std::array<int, 3>{static_cast<int>(i % L.nx), static_cast<int>((i / L.nx) % L.ny),
+                              static_cast<int>(i / (static_cast<Index>(L.nx) * L.ny))};
+  };
+  auto idx = [&](int i, int j, int k) { return static_cast<Index>(i + L.nx * (j + L.ny * k)); };
+  auto in_hole = [&](Index i) {
+    const auto p = ijk(i);
+    double r2 = 0.0;
+    for (int d = 0; d < dim; ++d) r2 += (p[d] * h - 0.5) * (p[d] * h - 0.5);
+    return hole > 0.0 && r2 < hole * hole;
+  };
+  std::vector<Triplet> t;
+  P.weight.assign(static_cast<std::size_t>(nl), 0.0);
+  std::map<Index, Index> extra_of;  // lattice node next to the hole -> its extra unknown
+  const Index pin = dirichlet_x_hi || !pinned ? -1 : idx(n / 4, n / 4, dim == 3 ? n / 4 : 0);
+  P.pin = pin;
+  for (Index i = 0; i < nl; ++i) {
+    const auto p = ijk(i);
+    if (in_hole(i)) {
+      t.push_back({i, i, 1.0});
+      ++P.holes;
+      continue;
+    }
+    if (i == pin) {
+      t.push_back({i, i, 1.0});
+      continue;
+    }
+    int face = -1;
+    for (int d = 0; d < dim && face < 0; ++d) {
+      if (p[d] == 0) face = 2 * d;
+      else if (p[d] == n - 1) face = 2 * d + 1;
+    }
+    if (face == 1 && dirichlet_x_hi) {
+      t.push_back({i, i, 1.0});
+      continue;
+    }
+    if (face >= 0) {  // outward normal derivative, one-sided: (3 p0 - 4 p1 + p2) / (2h)
+      const int d = face / 2, s = face % 2 == 0 ? 1 : -1;
+      auto q = p;
+      t.push_back({i, i, 1.5 / h});
+      q[d] = p[d] + s;
+      t.push_back({i, idx(q[0], q[1], q[2]), -2.0 / h});
+      q[d] = p[d] + 2 * s;
+      t.push_back({i, idx(q[0], q[1], q[2]), 0.5 / h});
+      P.weight[static_cast<std::size_t>(i)] = 2.0 / h;
+      continue;
+    }
+    P.weight[static_cast<std::size_t>(i)] = -1.0;
+    // Laplacian; a neighbour in the hole is replaced by this node's extra unknown
+    double diag = 0.0;
+    for (int d = 0; d < dim; ++d)
+      for (int s : {-1, 1}) {
+        auto q = p;
+        q[d] += s;
+        const Index j = idx(q[0], q[1], q[2]);
+        Index col = j;
+        if (in_hole(j)) {
+          auto it = extra_of.find(i);
+          if (it == extra_of.end()) it = extra_of.emplace(i, nl + static_cast<Index>(extra_of.size())).first;
+          col = it->second;
+        }
+        t.push_back({i, col, c});
+        diag -= c;
+      }
+    t.push_back({i, i, diag});
+  }
+  // extra unknowns: x_e between its lattice node a and the next extra unknown (a ring)
+  P.extras = static_cast<Index>(extra_of.size());
+  std::vector<Index> owner(static_cast<std::size_t>(P.extras));
+  for (const auto& [a, e] : extra_of) owner[static_cast<std::size_t>(e - nl)] = a;
+  for (Index k = 0; k < P.extras; ++k) {
+    const Index e = nl + k, a = owner[static_cast<std::size_t>(k)];
+    const Index e2 = nl + (k + 1) % P.extras;
+    t.push_back({e, e, -3.0 * c});
+    t.push_back({e, a, 2.0 * c});
+    t.push_back({e, e2, c});
+  }
+  P.A = csr_from_triplets(nl + P.extras, nl + P.extras, t);
+  return P;
+}
+
+struct Solved {
+  int iterations = 0;
+  double error_vs_direct = 0.0;
+  double relative_residual = 0.0;
+};
+
+// Solves A x = b, b = A x_s for a smooth x_s, by BiCGStab with `pc`; the error is against
+// UMFPACK (regular systems) or against x_s up to a constant (the singular all-Neumann system).
+Solved solve(const Problem& P, const std::string& pc) {
+  HybridRows rows = hybrid_from_csr(P.A, P.lattice, 1.0);
+  rows.lattice_weight = P.weight;
+  const HybridOperator<Space> H(rows);
+  std::vector<double> xs(static_cast<std::size_t>(P.A.rows));
+  const VertexLattice& L = P.lattice;
+  for (Index q = 0; q < P.A.rows; ++q) {
+    const double X = static_cast<double>(q % L.nx) * L.h, Y = static_cast<double>((q / L.nx) % L.ny) * L.h,
+                 Z = static_cast<double>(q / (static_cast<Index>(L.nx) * L.ny) % L.nz) * L.h;
+    xs[static_cast<std::size_t>(q)] = std::cos(1.3 * X + 0.2) * std::cos(2.1 * Y) * std::cos(0.7 * Z + 0.5) +
+                                      0.3 * std::sin(7.0 * X * Y);
+  }
+  const std::vector<double> b = P.A.multiply(xs);
+  const bool singular = P.pin < 0 && L.all_neumann();
+  auto solver = make_solver<Space>(SolverParams{}
+                                       .with_type("bicgstab")
+                                       .with_preconditioner(pc)
+                                       .with_rtol(1e-11)
+                                       .with_null_space("none")
+                                       .with_max_iterations(20000));
+  auto bv = to_view<Space>(b);
+  auto xv = to_view<Space>(std::vector<double>(b.size(), 0.0));
+  const SolveResult r = solver->solve(H, bv, xv);
+  Solved s;
+  s.iterations = r.iterations;
+  s.relative_residual = r.relative_residual;
+  std::vector<double> x = to_host(xv);
+  if (singular) {  // x_s is the solution up to a constant on the active unknowns
+    double shift = 0.0, count = 0.0;
+    for (Index i = 0; i < P.A.rows; ++i)
+      if (i >= L.size() || rows.kind[static_cast<std::size_t>(i)] != RowKind::inactive) {
+        shift += x[static_cast<std::size_t>(i)] - xs[static_cast<std::size_t>(i)];
+        count += 1.0;
+      }
+    for (Index i = 0; i < P.A.rows; ++i)
+      if (i >= L.size() || rows.kind[static_cast<std::size_t>(i)] != RowKind::inactive)
+        x[static_cast<std::size_t>(i)] -= shift / count;
+    s.error_vs_direct = rel_diff(x, xs);
+  } else {
+    s.error_vs_direct = rel_diff(x, direct_solve_host(P.A, b, DirectMethod::umfpack));
+  }
+  CHECK(r.converged);
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("hybrid operator equals its assembled rows and splits an assembled lattice matrix", "[linalg][hybrid]") {
+  for (int dim : {2, 3}) {
+    const Problem P = make_problem(dim, dim == 3 ? 17 : 33, 0.2, false);
+    const HybridRows rows = hybrid_from_csr(P.A, P.lattice, 1.0);
+    Index stencil = 0, inactive = 0;
+    for (RowKind k : rows.kind) {
+      stencil += k == RowKind::stencil;
+      inactive += k == RowKind::inactive;
+    }
+    INFO("dim " << dim << ": stencil rows " << stencil << ", inactive " << inactive << ", holes " << P.holes);
+    CHECK(inactive == P.holes);  // the pinned node is referenced by its neighbours: stays assembled
+    const Index n = P.lattice.nx;
+    const Index interior = dim == 3 ? (n - 2) * (n - 2) * (n - 2) : (n - 2) * (n - 2);
+    CHECK(stencil < interior - P.holes);           // rows next to the hole and the pin are assembled
+    CHECK(stencil > interior - P.holes - 2 * P.extras - 10);
+    const HybridOperator<Space> H(rows);
+    const std::vector<double> x = make_rhs(P.A.rows, 0.7);
+    auto xv = to_view<Space>(x);
+    Vector<Space> yv("y", x.size());
+    H.apply(xv, yv);
+    CHECK(rel_diff(to_host(yv), P.A.multiply(x)) < 1e-14);
+    // assembled back, the same matrix; and the same diagonal
+    const HostCsr back = H.to_host_csr();
+    CHECK(rel_diff(back.multiply(x), P.A.multiply(x)) < 1e-14);
+    Vector<Space> dv("d", x.size());
+    H.diagonal(dv);
+    CsrMatrix<Space> C(P.A);
+    Vector<Space> dc("dc", x.size());
+    C.diagonal(dc);
+    CHECK(rel_diff(to_host(dv), to_host(dc)) < 1e-15);
+  }
+}
+
+TEST_CASE("hybrid rows are checked", "[linalg][hybrid]") {
+  Problem P = make_problem(2, 9, 0.0, false);
+  HybridRows rows = hybrid_from_csr(P.A, P.lattice, 1.0);
+  rows.kind[0] = RowKind::stencil;  // a boundary node cannot be a stencil row
+  CHECK_THROWS_AS(HybridOperator<Space>(rows), flapfsi::ConfigError);
+  rows = hybrid_from_csr(P.A, P.lattice, 1.0);
+  rows.kind.pop_back();
+  CHECK_THROWS_AS(HybridOperator<Space>(rows), flapfsi::DimensionError);
+  VertexLattice bad = P.lattice;
+  bad.nx = 2;
+  CHECK_THROWS_AS(bad.validate(), flapfsi::ConfigError);
+}
+
+TEST_CASE("multigrid-preconditioned BiCGStab on hybrid pressure systems agrees with UMFPACK",
+          "[linalg][hybrid][multigrid]") {
+  struct Case {
+    int dim, n_small, n_large;
+    double hole;
+    bool dirichlet, pinned;
+  };
+  // singular all-Neumann systems (as the flow solver's), a Dirichlet face, and a pinned system
+  for (const Case& cs : {Case{3, 17, 33, 0.0, false, false}, Case{2, 65, 257, 0.15, false, false},
+                         Case{3, 17, 33, 0.2, false, false}, Case{3, 17, 33, 0.0, true, false}}) {
+    int its[2];
+    int k = 0;
+    for (int n : {cs.n_small, cs.n_large}) {
+      const Problem P = make_problem(cs.dim, n, cs.hole, cs.dirichlet, cs.pinned);
+      const Solved mg = solve(P, "multigrid");
+      const Solved jac = solve(P, "jacobi");
+      flapfsi::log::info("hybrid {}-D n = {} (holes {}, extras {}, {}): multigrid {} it. (error {:.2e}), "
+                         "jacobi {} it. ({:.2e})",
+                         cs.dim, n, P.holes, P.extras, cs.dirichlet ? "Dirichlet x_hi" : (cs.pinned ? "pinned" : "singular"),
+                         mg.iterations, mg.error_vs_direct, jac.iterations, jac.error_vs_direct);
+      CHECK(mg.error_vs_direct < 1e-8);
+      CHECK(jac.error_vs_direct < 1e-8);
+      CHECK(mg.iterations * 4 < jac.iterations);
+      its[k++] = mg.iterations;
+    }
+    INFO("multigrid iterations " << its[0] << " -> " << its[1]);
+    if (cs.hole == 0.0) {  // the Cartesian block alone: bounded and size-independent
+      CHECK(its[1] <= 25);
+      CHECK(its[1] <= 1.3 * its[0] + 2);
+    }
+  }
+}

@@ -1,14 +1,16 @@
 // bench_flow: cost of the projection solver per node and time step, all inner iterations
 // included, with the split into momentum (STEP 1), pressure (STEP 2) and correction (STEP 3).
 //
-//   bench_flow [n3d ...]     3-D lid-driven cavities with n³ nodes (default 24 48)
+//   bench_flow [n3d ...]     3-D lid-driven cavities with n³ cells, (n+1)³ nodes (default 24 48;
+//                            multigrid wants n divisible by a power of 2)
 //
 // Prints JSON: {"cases": [{"case", "dim", "nodes", "gfd_nodes", "pressure_solver", "steps",
 // "ns_per_node_step", "projection_iterations_per_step", "pressure_iterations_per_step",
 // "momentum_iterations_per_step", "seconds_per_step", "momentum_fraction",
 // "pressure_fraction", "correct_fraction"}], "target_ns_per_node_step": 400, "note": ...}.
 // Cases: the 2-D cavity (Re 100, 128², cached LU), the 2-D cylinder cloud (Re 100, hybrid,
-// implicit momentum) and 3-D cavities (Re 100, BiCGStab + Jacobi pressure). The issue asks for
+// implicit momentum) and 3-D cavities (Re 100, BiCGStab pressure with multigrid on the hybrid
+// operator, and with Jacobi on the assembled matrix). The issue asks for
 // the 3-D sphere at 2·10⁶ nodes: 3-D bodies are not in flapfsi::flow yet (docs/benchmarks.md).
 #include "flapfsi/core/kokkos_runtime.hpp"
 #include "flapfsi/flow/flow_grid.hpp"
@@ -96,14 +98,15 @@ int main(int argc, char** argv) {
     rows.push_back(run_case("cylinder2d_re100", make_box_grid(b, std::vector<CircleBody>{body}, default_flow_stencil_options(2)),
                             prm, Vec3(1.0, 0.0, 0.0), 10, 10));
   }
-  for (Index n : sizes) {
-    FlowParams p3 = prm;
-    p3.pressure_solver = "krylov";
-    p3.krylov.with_type("bicgstab").with_preconditioner("jacobi").with_rtol(1e-8).with_max_iterations(20000);
-    rows.push_back(run_case(fmt::format("cavity3d_re100_{}", n), make_box_grid(cavity(3, n - 1)), p3, Vec3::Zero(), 3, 3));
-  }
+  for (Index n : sizes)
+    for (const char* pc : {"multigrid", "jacobi"}) {
+      FlowParams p3 = prm;
+      p3.pressure_solver = "krylov";
+      p3.krylov.with_type("bicgstab").with_preconditioner(pc).with_rtol(1e-8).with_max_iterations(20000);
+      rows.push_back(run_case(fmt::format("cavity3d_re100_{}", n), make_box_grid(cavity(3, n)), p3, Vec3::Zero(), 3, 3));
+    }
   fmt::print("{{\n  \"benchmark\": \"bench_flow\",\n  \"cases\": [\n");
   for (std::size_t k = 0; k < rows.size(); ++k) fmt::print("{}{}\n", rows[k], k + 1 < rows.size() ? "," : "");
   fmt::print("  ],\n  \"target_ns_per_node_step\": 400,\n  \"note\": \"host code (Eigen + Kokkos OpenMP Krylov); "
-             "the 3-D pressure uses BiCGStab+Jacobi on the assembled matrix (no multigrid on the hybrid operator yet)\"\n}}\n");
+             "3-D pressure: BiCGStab with multigrid on the hybrid operator, and with Jacobi on the assembled matrix for comparison\"\n}}\n");
 }

@@ -7,6 +7,7 @@
 #include "flapfsi/linalg/csr_matrix.hpp"
 #include "flapfsi/linalg/direct.hpp"
 #include "flapfsi/linalg/factory.hpp"
+#include "flapfsi/linalg/hybrid.hpp"
 
 #include <fmt/format.h>
 
@@ -65,13 +66,82 @@ void FlowParams::validate() const {
     FLAPFSI_CHECK(pressure_solver == "krylov", ConfigError,
                   "flow: pressure_solver must be \"direct\" or \"krylov\", got \"{}\"", pressure_solver);
     krylov.validate();
-    FLAPFSI_CHECK(!krylov.is_direct() && krylov.preconditioner != "multigrid", ConfigError,
-                  "flow: the Krylov pressure solver takes type cg/bicgstab/gmres with "
-                  "preconditioner none or jacobi (the hybrid matrix is not a stencil operator); "
-                  "got type \"{}\", preconditioner \"{}\"",
-                  krylov.type, krylov.preconditioner);
+    FLAPFSI_CHECK(!krylov.is_direct(), ConfigError,
+                  "flow: the Krylov pressure solver takes type cg/bicgstab/gmres (for a direct "
+                  "solve set pressure_solver = \"direct\"); got type \"{}\"",
+                  krylov.type);
   }
 }
+
+namespace {
+// The unpinned pressure matrix A (flow node order) as a linalg::HybridOperator for the
+// multigrid-preconditioned Krylov solve: lattice nodes first (in lattice order; lattice nodes
+// that are not flow nodes become inactive identity rows), then the meshless nodes; rows that
+// are the plain lattice Laplacian become matrix-free stencil rows. The multigrid sees a Neumann
+// lattice face unless the face's nodes carry p = 0 (outflow), and takes the residual of fluid
+// rows as −∇² (weight −1) and of one-sided Neumann box rows n·∇p as (2/h) n·∇p (the vertex
+// mirror row's scale); p = 0 rows and the meshless nodes get Jacobi.
+std::unique_ptr<linalg::HybridOperator<>> hybrid_pressure_operator(const FlowGrid& g, const linalg::HostCsr& A,
+                                                                   std::vector<Index>& unknown_of) {
+  const Index n = g.size();
+  const Index nl = g.lattice.size();
+  linalg::VertexLattice L;
+  L.nx = static_cast<int>(g.lattice.n[0]);
+  L.ny = static_cast<int>(g.lattice.n[1]);
+  L.nz = g.dim == 3 ? static_cast<int>(g.lattice.n[2]) : 1;
+  L.h = g.lattice.h;
+  // a face is Dirichlet for the multigrid when most of its nodes are p = 0 rows
+  std::array<Index, 6> on_face{}, dirichlet_on_face{};
+  std::vector<char> is_node(static_cast<std::size_t>(nl), 0);
+  unknown_of.assign(static_cast<std::size_t>(n), -1);
+  Index extra = 0;
+  for (Index i = 0; i < n; ++i) {
+    const Index q = g.lattice_node[static_cast<std::size_t>(i)];
+    unknown_of[static_cast<std::size_t>(i)] = q >= 0 ? q : nl + extra++;
+    if (q < 0) continue;
+    is_node[static_cast<std::size_t>(q)] = 1;
+    const auto ijk = g.lattice.ijk(q);
+    const bool dir = g.role[static_cast<std::size_t>(i)] == NodeRole::boundary &&
+                     g.conditions[static_cast<std::size_t>(g.boundary_of[static_cast<std::size_t>(i)])].pressure_dirichlet();
+    for (int d = 0; d < g.dim; ++d)
+      for (int side = 0; side < 2; ++side)
+        if (ijk[static_cast<std::size_t>(d)] == (side == 0 ? 0 : g.lattice.n[static_cast<std::size_t>(d)] - 1)) {
+          ++on_face[static_cast<std::size_t>(2 * d + side)];
+          if (dir) ++dirichlet_on_face[static_cast<std::size_t>(2 * d + side)];
+        }
+  }
+  for (int f = 0; f < 2 * g.dim; ++f)
+    if (2 * dirichlet_on_face[static_cast<std::size_t>(f)] > on_face[static_cast<std::size_t>(f)])
+      L.bc[static_cast<std::size_t>(f)] = linalg::Boundary::dirichlet;
+  const Index m = nl + extra;
+  std::vector<linalg::Triplet> t;
+  t.reserve(static_cast<std::size_t>(A.nnz() + nl - n + extra));
+  for (Index i = 0; i < n; ++i) {
+    const Index u = unknown_of[static_cast<std::size_t>(i)];
+    for (int k = A.rowptr[static_cast<std::size_t>(i)]; k < A.rowptr[static_cast<std::size_t>(i) + 1]; ++k)
+      t.push_back({u, unknown_of[static_cast<std::size_t>(A.colind[static_cast<std::size_t>(k)])],
+                   A.values[static_cast<std::size_t>(k)]});
+  }
+  for (Index q = 0; q < nl; ++q)
+    if (!is_node[static_cast<std::size_t>(q)]) t.push_back({q, q, 1.0});
+  linalg::HybridRows R = linalg::hybrid_from_csr(linalg::csr_from_triplets(m, m, t), L, 1.0);
+  R.lattice_weight.assign(static_cast<std::size_t>(nl), 0.0);
+  const linalg::VertexCoeffs c = linalg::vertex_coeffs(L);
+  for (Index i = 0; i < n; ++i) {
+    const Index q = g.lattice_node[static_cast<std::size_t>(i)];
+    if (q < 0) continue;
+    const auto ijk = g.lattice.ijk(q);
+    if (linalg::detail::vertex_fixed(c, static_cast<int>(ijk[0]), static_cast<int>(ijk[1]), static_cast<int>(ijk[2]))) continue;
+    double w = -1.0;
+    if (g.role[static_cast<std::size_t>(i)] == NodeRole::boundary) {
+      const BoundaryCondition& bc = g.conditions[static_cast<std::size_t>(g.boundary_of[static_cast<std::size_t>(i)])];
+      w = bc.pressure_dirichlet() ? 0.0 : 2.0 / g.lattice.h;
+    }
+    R.lattice_weight[static_cast<std::size_t>(q)] = w;
+  }
+  return std::make_unique<linalg::HybridOperator<>>(std::move(R));
+}
+}  // namespace
 
 // The pressure system: assembled once (fixed geometry).
 struct ProjectionSolver::Pressure {
@@ -82,8 +152,12 @@ struct ProjectionSolver::Pressure {
   double left_dot_fluid = 0.0;
   std::vector<char> fluid_row;
   std::unique_ptr<linalg::SparseLu> lu;
-  std::unique_ptr<linalg::CsrMatrix<>> op;
+  std::unique_ptr<linalg::LinearOperator<>> op;
   std::unique_ptr<linalg::LinearSolver<>> krylov;
+  // Multigrid path: the unpinned system as a linalg::HybridOperator, unknowns in lattice
+  // order then the meshless nodes; unknown_of[i] is flow node i's unknown.
+  std::vector<Index> unknown_of;
+  Index unknowns = 0;
   linalg::Vector<linalg::DefaultSpace> b, x;
   double last_incompatibility = 0.0;
 
@@ -96,7 +170,7 @@ struct ProjectionSolver::Pressure {
       for (Index i = 0; i < n; ++i)
         if (fluid_row[static_cast<std::size_t>(i)]) rhs[static_cast<std::size_t>(i)] -= c;
       last_incompatibility = c;
-      rhs[static_cast<std::size_t>(pin)] = 0.0;
+      if (unknown_of.empty()) rhs[static_cast<std::size_t>(pin)] = 0.0;  // pinned system
     }
     std::vector<double> p;
     *iterations = 0;
@@ -105,9 +179,19 @@ struct ProjectionSolver::Pressure {
     } else {
       auto bh = Kokkos::create_mirror_view(b);
       auto xh = Kokkos::create_mirror_view(x);
-      for (Index i = 0; i < n; ++i) {
-        bh(i) = rhs[static_cast<std::size_t>(i)];
-        xh(i) = guess[i] - (singular ? guess[pin] : 0.0);
+      if (unknown_of.empty()) {
+        for (Index i = 0; i < n; ++i) {
+          bh(i) = rhs[static_cast<std::size_t>(i)];
+          xh(i) = guess[i] - (singular ? guess[pin] : 0.0);
+        }
+      } else {
+        Kokkos::deep_copy(bh, 0.0);
+        Kokkos::deep_copy(xh, 0.0);
+        for (Index i = 0; i < n; ++i) {
+          const Index u = unknown_of[static_cast<std::size_t>(i)];
+          bh(u) = rhs[static_cast<std::size_t>(i)];
+          xh(u) = guess[i];
+        }
       }
       Kokkos::deep_copy(b, bh);
       Kokkos::deep_copy(x, xh);
@@ -120,7 +204,12 @@ struct ProjectionSolver::Pressure {
                       r.solver, r.preconditioner, r.relative_residual, r.iterations, krylov->params().rtol);
       }
       Kokkos::deep_copy(xh, x);
-      p.assign(xh.data(), xh.data() + n);
+      if (unknown_of.empty()) {
+        p.assign(xh.data(), xh.data() + n);
+      } else {
+        p.resize(static_cast<std::size_t>(n));
+        for (Index i = 0; i < n; ++i) p[static_cast<std::size_t>(i)] = xh(unknown_of[static_cast<std::size_t>(i)]);
+      }
     }
     if (singular) {
       double mean = 0.0;
@@ -216,13 +305,21 @@ ProjectionSolver::ProjectionSolver(FlowGrid grid, FlowParams params)
     P.lu = std::make_unique<linalg::SparseLu>(Ahat);
     if (P.singular) P.left = P.lu->solve_transpose(r);
   } else {
-    P.op = std::make_unique<linalg::CsrMatrix<>>(Ahat);
     linalg::SolverParams kp = params_.krylov;
     kp.null_space = "none";
     P.krylov = linalg::make_solver<>(kp);
-    P.b = linalg::Vector<linalg::DefaultSpace>("flapfsi::flow::pressure_b", static_cast<std::size_t>(n));
-    P.x = linalg::Vector<linalg::DefaultSpace>("flapfsi::flow::pressure_x", static_cast<std::size_t>(n));
+    Index unknowns = n;
+    if (kp.preconditioner == "multigrid") {
+      P.op = hybrid_pressure_operator(grid_, P.A, P.unknown_of);
+      unknowns = P.op->rows();
+    } else {
+      P.op = std::make_unique<linalg::CsrMatrix<>>(Ahat);
+    }
+    P.b = linalg::Vector<linalg::DefaultSpace>("flapfsi::flow::pressure_b", static_cast<std::size_t>(unknowns));
+    P.x = linalg::Vector<linalg::DefaultSpace>("flapfsi::flow::pressure_x", static_cast<std::size_t>(unknowns));
     if (P.singular) {
+      // (the left null vector: Jacobi-preconditioned, multigrid takes no transposed operator)
+      kp.preconditioner = kp.preconditioner == "multigrid" ? "jacobi" : kp.preconditioner;
       // ℓ from Âᵀ ℓ = r, by the same Krylov method on the transposed matrix.
       std::vector<linalg::Triplet> tt;
       for (Index i = 0; i < n; ++i)

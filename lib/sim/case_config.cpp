@@ -112,6 +112,7 @@ std::vector<Section> schema(CaseConfig& c) {
         {"max_iterations", &c.flow.max_iterations},
         {"momentum_sweeps", &c.flow.momentum_sweeps},
         {"pressure_solver", &c.flow.pressure_solver},
+        {"pressure_preconditioner", &c.flow.pressure_preconditioner},
         {"gfd_filter", &c.flow.gfd_filter},
         {"initial_velocity_x", &c.flow.initial_velocity_x},
         {"initial_velocity_y", &c.flow.initial_velocity_y},
@@ -363,6 +364,10 @@ void CaseConfig::validate(const std::string& src) const {
              flow.momentum_sweeps);
   CASE_CHECK(flow.pressure_solver == "direct" || flow.pressure_solver == "bicgstab" || flow.pressure_solver == "gmres",
              src, "flow.pressure_solver", "unknown solver '{}'; expected direct, bicgstab or gmres", flow.pressure_solver);
+  CASE_CHECK(flow.pressure_preconditioner == "multigrid" || flow.pressure_preconditioner == "jacobi" ||
+                 flow.pressure_preconditioner == "none",
+             src, "flow.pressure_preconditioner", "unknown preconditioner '{}'; expected multigrid, jacobi or none",
+             flow.pressure_preconditioner);
   CASE_CHECK(flow.gfd_filter >= 0.0 && flow.gfd_filter <= 0.03, src, "flow.gfd_filter", "must be in [0, 0.03], got {}",
              flow.gfd_filter);
   for (auto [k, v] : {std::pair{"flow_boundary.x_lo", flow_boundary.x_lo}, std::pair{"flow_boundary.x_hi", flow_boundary.x_hi},

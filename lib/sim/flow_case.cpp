@@ -71,6 +71,7 @@ flow::FlowParams make_flow_params(const CaseConfig& c) {
   if (c.flow.pressure_solver != "direct") {
     p.pressure_solver = "krylov";
     p.krylov.type = c.flow.pressure_solver;
+    p.krylov.preconditioner = c.flow.pressure_preconditioner;
   }
   p.validate();
   return p;

@@ -76,6 +76,12 @@ done
 head -1 "$work/cavity/centreline_u.csv" | grep -qx "coord,value" && ok || bad "centreline_u.csv header"
 [ "$(wc -l < "$work/cavity/centreline_u.csv")" -eq 18 ] && ok || bad "centreline_u.csv should have 17 rows at 16 cells"
 grep -q '"status": "completed"' "$work/cavity/summary.json" && ok || bad "cavity summary status"
+# The 3-D cavity is the same case with the dimension and sizes changed (BiCGStab + multigrid).
+"$FLAPFSI" run "$SRC/examples/validation/cavity2d_re100.toml" --output "$work/cavity3d" --set flow.dim=3 \
+  --set flow.z_min=0 --set flow.z_max=1 --set flow.cells=8 --set flow.pressure_solver=bicgstab \
+  --set flow.t_end=0.2 > "$work/cavity3d.log" 2>&1 && ok || bad "3-D cavity run failed: $(tail -2 "$work/cavity3d.log")"
+grep -q '"nodes": 729,' "$work/cavity3d/summary.json" && ok || bad "3-D cavity: expected 9^3 = 729 nodes in summary.json"
+expect_bad_input flow_pc $'[flow]\nenabled = true\npressure_preconditioner = "amg"' "key 'flow.pressure_preconditioner': unknown preconditioner 'amg'"
 # A flow run that diverges keeps the last good field and says so.
 "$FLAPFSI" run "$SRC/examples/validation/cavity2d_re100.toml" --output "$work/cavdiv" --set flow.cells=16 \
   --set flow.dt=0.5 --set flow.cfl_max=1e9 --set flow.max_iterations=5 --set flow.t_end=5 > "$work/cavdiv.log" 2>&1; rc=$?

@@ -1,5 +1,6 @@
 // Flow solver contracts: bad input rejected with a clear error, a diverging step stops with a
-// FlowDivergence and keeps the last good state, Krylov and direct pressure solves agree, the
+// FlowDivergence and keeps the last good state, Krylov (Jacobi on the assembled matrix,
+// multigrid on the hybrid operator) and direct pressure solves agree, the
 // singular all-Neumann pressure has zero mean, field output is a readable VTK file.
 #include "catch.hpp"
 #include "flow_cavity_util.hpp"
@@ -114,6 +115,76 @@ TEST_CASE("Krylov and direct pressure solves agree; the singular pressure has ze
   CHECK(du < 1e-8);
   CHECK(dp < 1e-7);
   CHECK(std::abs(direct.p.mean()) < 1e-12);
+}
+
+namespace {
+// Runs `steps` steps of the grid with the given parameters; returns the final state and the
+// most pressure iterations of any step divided by its projection iterations.
+FlowState run_steps(const FlowGrid& g, const FlowParams& prm, const Vec3& u0, int steps,
+                    double* pressure_its_per_solve = nullptr) {
+  ProjectionSolver s(g, prm);
+  s.initialise([&](const Vec3&, double) { return u0; }, {});
+  double worst = 0.0;
+  for (int k = 0; k < steps; ++k) {
+    const StepReport r = s.step();
+    worst = std::max(worst, static_cast<double>(r.pressure_iterations) / r.iterations);
+  }
+  if (pressure_its_per_solve) *pressure_its_per_solve = worst;
+  return s.state();
+}
+}  // namespace
+
+TEST_CASE("multigrid on the hybrid pressure operator agrees with the direct solve") {
+  FlowParams prm;
+  prm.reynolds = 100.0;
+  prm.tolerance = 1e-10;
+  prm.max_iterations = 100;
+  FlowParams mg = prm;
+  mg.pressure_solver = "krylov";
+  mg.krylov.with_type("bicgstab").with_preconditioner("multigrid").with_rtol(1e-12).with_max_iterations(500);
+  struct Case {
+    const char* name;
+    FlowGrid grid;
+    Vec3 u0;
+    double max_its;  // pressure iterations per solve
+  };
+  std::vector<Case> cases;
+  {  // 3-D lid-driven cavity, 16³ cells: all Cartesian, singular all-Neumann pressure
+    BoxSpec b = flapfsi_test::cavity_box(16);
+    b.dim = 3;
+    b.hi = Vec3(1.0, 1.0, 1.0);
+    cases.push_back({"3-D cavity 16^3", make_box_grid(b), Vec3::Zero(), 15.0});
+  }
+  {  // 2-D cylinder: inflow, outflow (p = 0 face), a layered cloud around the body
+    BoxSpec b;
+    b.dim = 2;
+    b.lo = Vec3(-4.0, -4.0, 0.0);
+    b.hi = Vec3(12.0, 4.0, 0.0);
+    b.cells = 32;
+    const auto in = BoundaryCondition::prescribed([](const Vec3&, double) { return Vec3(1.0, 0.0, 0.0); },
+                                                  [](const Vec3&, double) { return Vec3::Zero(); });
+    b.faces[0] = b.faces[2] = b.faces[3] = in;
+    b.faces[1] = BoundaryCondition::outflow();
+    CircleBody body;
+    body.radius = 0.5;
+    body.layers = 6;
+    cases.push_back({"2-D cylinder", make_box_grid(b, std::vector<CircleBody>{body}, default_flow_stencil_options(2)),
+                     Vec3(1.0, 0.0, 0.0), 80.0});
+  }
+  for (const Case& c : cases) {
+    const FlowState d = run_steps(c.grid, prm, c.u0, 3);
+    double its = 0.0;
+    const FlowState k = run_steps(c.grid, mg, c.u0, 3, &its);
+    double du = 0.0;
+    for (int comp = 0; comp < c.grid.dim; ++comp)
+      du = std::max(du, (d.u[static_cast<std::size_t>(comp)] - k.u[static_cast<std::size_t>(comp)]).cwiseAbs().maxCoeff());
+    const double dp = (d.p - k.p).cwiseAbs().maxCoeff() / std::max(1e-300, d.p.cwiseAbs().maxCoeff());
+    std::printf("%s: multigrid vs direct max |du| %.2e, max |dp|/max|p| %.2e, <= %.1f pressure iterations per solve\n",
+                c.name, du, dp, its);
+    CHECK(du < 1e-8);
+    CHECK(dp < 1e-7);
+    CHECK(its <= c.max_its);
+  }
 }
 
 TEST_CASE("field output: a VTK unstructured grid with velocity, pressure and node type") {

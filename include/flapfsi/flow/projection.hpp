@@ -68,8 +68,10 @@ struct FlowParams {
   /// paper's), "rotational" (−∇×∇×u/Re, equal for ∇·u = 0; far less sensitive to the
   /// non-solenoidal error next to walls) or "none".
   std::string pressure_bc_viscous = "rotational";
-  /// Pressure solver: "direct" (UMFPACK factorisation cached for the run) or any Krylov
-  /// setting of linalg::SolverParams (type bicgstab/gmres, preconditioner none/jacobi).
+  /// Pressure solver: "direct" (UMFPACK factorisation cached for the run) or "krylov" with any
+  /// Krylov setting of linalg::SolverParams (type cg/bicgstab/gmres, preconditioner
+  /// none/jacobi on the assembled matrix, or multigrid: the matrix as a linalg::HybridOperator,
+  /// vertex multigrid on the background lattice, Jacobi on the meshless rows).
   std::string pressure_solver = "direct";
   linalg::SolverParams krylov = linalg::SolverParams{}.with_type("bicgstab").with_preconditioner("jacobi").with_rtol(1e-10).with_max_iterations(5000);
   /// "incremental": q^{n+1/2} = q^{n−1/2} + φ — second order in time, but on GFD nodes the

@@ -30,6 +30,7 @@
 #pragma once
 
 #include "flapfsi/core/error.hpp"
+#include "flapfsi/core/log.hpp"
 #include "flapfsi/linalg/operator.hpp"
 #include "flapfsi/linalg/solver.hpp"
 #include "flapfsi/linalg/stencil.hpp"
@@ -510,6 +511,11 @@ class HybridMultigrid {
     if (A.id() == built_for_) return;
     const HybridRows& R = A.host_rows();
     mg_.setup(R.lattice, params_);
+    if (mg_.levels() < 3 && params_.mg_max_levels != mg_.levels())
+      log::warn("multigrid preconditioner: only {} level(s) on the {}x{}x{} lattice (coarsening "
+                "needs an even number of intervals per direction); choose cell counts divisible by "
+                "a power of 2 (e.g. 32, 48, 64, 96) or expect many iterations",
+                mg_.levels(), R.lattice.nx, R.lattice.ny, R.lattice.nz);
     const std::vector<double> diag = A.host_diagonal();
     const Index nl = R.lattice.size();
     std::vector<double> w(static_cast<std::size_t>(nl), 0.0), inv(diag.size(), 0.0);

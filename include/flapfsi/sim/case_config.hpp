@@ -105,6 +105,8 @@ struct CaseConfig {
     int max_iterations = 50;
     int momentum_sweeps = 2;
     std::string pressure_solver = "direct";  ///< direct, bicgstab, gmres
+    /// Krylov pressure solves: multigrid (on the hybrid operator's lattice), jacobi, none
+    std::string pressure_preconditioner = "multigrid";
     double gfd_filter = 0.01;
     double initial_velocity_x = 0.0, initial_velocity_y = 0.0, initial_velocity_z = 0.0;
   } flow;

@@ -104,7 +104,11 @@ VecX StencilSet::apply(Operator op, const VecX& f) const {
                 to_string(op));
   const std::vector<double>& w = weights_[static_cast<std::size_t>(slot)];
   VecX out(rows());
-  for (Index r = 0; r < rows(); ++r) {
+  // Rows are independent: OpenMP threads over rows (the flow solver's convective, viscous,
+  // gradient and divergence terms all come through here).
+  const Index nrows = rows();
+#pragma omp parallel for schedule(static) if (nrows > 8192)
+  for (Index r = 0; r < nrows; ++r) {
     double s = 0.0;
     for (Index j = offsets_[static_cast<std::size_t>(r)]; j < offsets_[static_cast<std::size_t>(r) + 1]; ++j) {
       s += w[static_cast<std::size_t>(j)] * f[cols_[static_cast<std::size_t>(j)]];

@@ -1,7 +1,8 @@
-// Node sets for the flow solver: Cartesian boxes, meshless patches and 2-D circular bodies.
+// Node sets for the flow solver: Cartesian boxes, meshless patches, 2-D circular and 3-D spherical bodies.
 #include "flapfsi/flow/flow_grid.hpp"
 
 #include "flapfsi/core/error.hpp"
+#include "flapfsi/core/units.hpp"
 #include "flapfsi/gfd/neighbours.hpp"
 
 #include <algorithm>
@@ -11,10 +12,6 @@
 #include <random>
 
 namespace flapfsi::flow {
-
-namespace {
-constexpr double kPi = 3.14159265358979323846;
-}  // namespace
 
 const std::vector<std::string>& boundary_condition_types() {
   static const std::vector<std::string> types = {"no_slip", "moving_wall", "velocity", "outflow",
@@ -326,6 +323,30 @@ struct Builder {
   }
 };
 
+// Distances d_k (k = 0..layers) of a body's cloud layers from its surface: d_k − d_{k−1} =
+// first q^{k−1}, the last spacing about h. Refuses first layers at or above h and thin ones:
+// a tangential spacing ds above about 1.5 times the first layer distance makes the GFD
+// projection unstable on that layer (step eigenvalues 1.3 at ds/first = 1.7, 12.8 at 4,
+// measured on a 2-D cylinder), so first >= 0.7 ds is required.
+std::vector<double> layer_distances(const char* what, double first, double ds, double h, int layers,
+                                    Index surface_nodes_needed) {
+  FLAPFSI_CHECK(first < h, ConfigError, "{}: first layer distance {} must be below the Cartesian spacing {}",
+                what, first, h);
+  FLAPFSI_CHECK(first >= 0.7 * ds, ConfigError,
+                "{}: first layer distance {} is below 0.7 times the surface node spacing {}; such "
+                "anisotropic layers make the GFD projection unstable. Use first_layer >= {:.4g} or "
+                "more surface nodes (surface_nodes >= {})",
+                what, first, ds, 0.7 * ds, surface_nodes_needed);
+  const double q = layers > 1 ? std::pow(h / first, 1.0 / (layers - 1)) : 1.0;
+  std::vector<double> d(static_cast<std::size_t>(layers) + 1, 0.0);
+  double step = first;
+  for (int k = 1; k <= layers; ++k) {
+    d[static_cast<std::size_t>(k)] = d[static_cast<std::size_t>(k) - 1] + step;
+    step *= q;
+  }
+  return d;
+}
+
 }  // namespace
 
 FlowGrid make_box_grid(const BoxSpec& box) {
@@ -380,7 +401,7 @@ FlowGrid make_box_grid(const BoxSpec& box, const std::vector<MeshlessPatch>& pat
 FlowGrid make_box_grid(const BoxSpec& box, const std::vector<CircleBody>& bodies,
                        const FlowStencilOptions& gfd_options) {
   FLAPFSI_CHECK(box.dim == 2, ConfigError,
-                "circular bodies are 2-D; the box has dim = {} (3-D bodies come from grid::NodeCloud)",
+                "circular bodies are 2-D; the box has dim = {} (use SphereBody in 3-D)",
                 box.dim);
   Builder b(box);
   const double h = b.lat.h;
@@ -390,28 +411,12 @@ FlowGrid make_box_grid(const BoxSpec& box, const std::vector<CircleBody>& bodies
                   body.radius, body.layers);
     const Index ns = body.surface_nodes > 0
                          ? body.surface_nodes
-                         : static_cast<Index>(std::ceil(2.0 * kPi * body.radius / (0.5 * h)));
+                         : static_cast<Index>(std::ceil(2.0 * pi * body.radius / (0.5 * h)));
     FLAPFSI_CHECK(ns >= 8, ConfigError, "circular body: need at least 8 surface nodes, got {}", ns);
-    const double ds = 2.0 * kPi * body.radius / static_cast<double>(ns);
+    const double ds = 2.0 * pi * body.radius / static_cast<double>(ns);
     const double first = body.first_layer > 0.0 ? body.first_layer : 0.8 * ds;
-    FLAPFSI_CHECK(first < h, ConfigError,
-                  "circular body: first layer distance {} must be below the Cartesian spacing {}", first, h);
-    // Thin first layers (tangential spacing / layer distance above about 1.5) make the GFD
-    // projection unstable on that layer (step eigenvalues 1.3 at ds/first = 1.7, 12.8 at 4,
-    // measured on a 2-D cylinder): refuse them instead of diverging later.
-    FLAPFSI_CHECK(first >= 0.7 * ds, ConfigError,
-                  "circular body: first layer distance {} is below 0.7 times the surface node spacing "
-                  "{} ({} nodes on the circle); such anisotropic layers make the GFD projection "
-                  "unstable. Use first_layer >= {:.4g} or more surface nodes (surface_nodes >= {})",
-                  first, ds, ns, 0.7 * ds, static_cast<Index>(std::ceil(2.0 * kPi * body.radius * 0.7 / first)));
-    // d_k - d_{k-1} = first q^{k-1}, with the last spacing about h.
-    const double q = body.layers > 1 ? std::pow(h / first, 1.0 / (body.layers - 1)) : 1.0;
-    std::vector<double> d(static_cast<std::size_t>(body.layers) + 1, 0.0);
-    double step = first;
-    for (int k = 1; k <= body.layers; ++k) {
-      d[static_cast<std::size_t>(k)] = d[static_cast<std::size_t>(k) - 1] + step;
-      step *= q;
-    }
+    const std::vector<double> d = layer_distances("circular body", first, ds, h, body.layers,
+                                                  static_cast<Index>(std::ceil(2.0 * pi * body.radius * 0.7 / first)));
     const double outer = body.radius + d.back();
     b.check_clear_of_faces(body.centre, outer + body.margin_h * h, "circular body");
     for (Index l = 0; l < b.lat.size(); ++l) {
@@ -425,15 +430,67 @@ FlowGrid make_box_grid(const BoxSpec& box, const std::vector<CircleBody>& bodies
       // Keep the arc spacing near the radial spacing of the layer (at least the surface count).
       const double dr = k == 0 ? first : d[static_cast<std::size_t>(k)] - d[static_cast<std::size_t>(k) - 1];
       const double arc = std::max(ds, std::min(dr * 1.5, h));
-      const Index nk = std::max<Index>(8, static_cast<Index>(std::ceil(2.0 * kPi * rk / arc)));
+      const Index nk = std::max<Index>(8, static_cast<Index>(std::ceil(2.0 * pi * rk / arc)));
       const Index count = k == 0 ? ns : std::min(nk, ns);
       const double phase = (k % 2) * 0.5;
       for (Index a = 0; a < count; ++a) {
-        const double th = 2.0 * kPi * (static_cast<double>(a) + phase) / static_cast<double>(count);
+        const double th = 2.0 * pi * (static_cast<double>(a) + phase) / static_cast<double>(count);
         const Vec3 er(std::cos(th), std::sin(th), 0.0);
         const Vec3 xk = body.centre + rk * er;
         if (k == 0)
           b.extra.push_back({xk, NodeOrigin::meshless_surface, cond, -er, body.part_id, ds});
+        else
+          b.extra.push_back({xk, NodeOrigin::meshless, -1, Vec3::Zero(), -1, 0.0});
+      }
+    }
+  }
+  return b.finish(gfd_options);
+}
+
+FlowGrid make_box_grid(const BoxSpec& box, const std::vector<SphereBody>& bodies,
+                       const FlowStencilOptions& gfd_options) {
+  FLAPFSI_CHECK(box.dim == 3, ConfigError,
+                "spherical bodies are 3-D; the box has dim = {} (use CircleBody in 2-D)", box.dim);
+  Builder b(box);
+  const double h = b.lat.h;
+  const double golden = pi * (3.0 - std::sqrt(5.0));
+  for (const auto& body : bodies) {
+    FLAPFSI_CHECK(body.radius > 0.0 && body.layers >= 2, ConfigError,
+                  "spherical body: expected radius > 0 and at least 2 layers, got radius {} and {} layers",
+                  body.radius, body.layers);
+    const double area = 4.0 * pi * body.radius * body.radius;
+    const Index ns = body.surface_nodes > 0 ? body.surface_nodes
+                                            : static_cast<Index>(std::ceil(area / (0.36 * h * h)));
+    FLAPFSI_CHECK(ns >= 20, ConfigError, "spherical body: need at least 20 surface nodes, got {}", ns);
+    const double ds = std::sqrt(area / static_cast<double>(ns));
+    const double first = body.first_layer > 0.0 ? body.first_layer : 0.8 * ds;
+    const std::vector<double> d = layer_distances(
+        "spherical body", first, ds, h, body.layers,
+        static_cast<Index>(std::ceil(area / (first * first / 0.49))));
+    const double outer = body.radius + d.back();
+    b.check_clear_of_faces(body.centre, outer + body.margin_h * h, "spherical body");
+    for (Index l = 0; l < b.lat.size(); ++l) {
+      if ((b.lat.position(l) - body.centre).norm() < outer + body.margin_h * h)
+        b.removed[static_cast<std::size_t>(l)] = 1;
+    }
+    const int cond = static_cast<int>(b.extra_conditions.size());
+    b.extra_conditions.push_back(BoundaryCondition::no_slip());
+    for (int k = 0; k <= body.layers; ++k) {
+      const double rk = body.radius + d[static_cast<std::size_t>(k)];
+      const double dr = k == 0 ? first : d[static_cast<std::size_t>(k)] - d[static_cast<std::size_t>(k) - 1];
+      const double arc = std::max(ds, std::min(dr * 1.5, h));
+      const Index nk = std::max<Index>(20, static_cast<Index>(std::ceil(4.0 * pi * rk * rk / (arc * arc))));
+      const Index count = k == 0 ? ns : nk;  // outer layers keep a spacing of at most about h
+      const double turn = 0.5 * golden * k;  // turn each layer about the polar axis
+      for (Index a = 0; a < count; ++a) {
+        const double z = 1.0 - (2.0 * static_cast<double>(a) + 1.0) / static_cast<double>(count);
+        const double rho = std::sqrt(std::max(0.0, 1.0 - z * z));
+        const double phi = golden * static_cast<double>(a) + turn;
+        const Vec3 er(rho * std::cos(phi), rho * std::sin(phi), z);
+        const Vec3 xk = body.centre + rk * er;
+        if (k == 0)
+          b.extra.push_back({xk, NodeOrigin::meshless_surface, cond, -er, body.part_id,
+                             area / static_cast<double>(count)});
         else
           b.extra.push_back({xk, NodeOrigin::meshless, -1, Vec3::Zero(), -1, 0.0});
       }

@@ -1,6 +1,7 @@
 #include "flapfsi/grid/grid.hpp"
 
 #include "flapfsi/core/error.hpp"
+#include "flapfsi/core/units.hpp"
 #include "flapfsi/gfd/neighbours.hpp"
 
 #include <algorithm>
@@ -11,7 +12,6 @@ namespace flapfsi::grid {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 Vec3 vertex(const kinematics::TriangleMesh& m, Index v) { return m.vertices.row(v).transpose(); }
 
@@ -182,7 +182,7 @@ bool inside_closed_mesh(const kinematics::TriangleMesh& mesh, const Vec3& x) {
     const double den = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;
     omega += 2.0 * std::atan2(num, den);
   }
-  return omega / (4.0 * kPi) > 0.5;
+  return omega / (4.0 * pi) > 0.5;
 }
 
 double distance_to_mesh(const kinematics::TriangleMesh& mesh, const Vec3& x) {

@@ -131,6 +131,7 @@ std::vector<Section> schema(CaseConfig& c) {
        {{"shape", &c.flow_body.shape},
         {"centre_x", &c.flow_body.centre_x},
         {"centre_y", &c.flow_body.centre_y},
+        {"centre_z", &c.flow_body.centre_z},
         {"radius", &c.flow_body.radius},
         {"layers", &c.flow_body.layers},
         {"surface_nodes", &c.flow_body.surface_nodes},
@@ -376,10 +377,12 @@ void CaseConfig::validate(const std::string& src) const {
     CASE_CHECK(v == "no_slip" || v == "moving_wall" || v == "inflow" || v == "outflow" || v == "far_field", src, k,
                "unknown boundary condition '{}'; expected no_slip, moving_wall, inflow, outflow or far_field", v);
   }
-  CASE_CHECK(flow_body.shape == "none" || flow_body.shape == "circle", src, "flow_body.shape",
-             "unknown shape '{}'; expected none or circle (2-D)", flow_body.shape);
+  CASE_CHECK(flow_body.shape == "none" || flow_body.shape == "circle" || flow_body.shape == "sphere", src,
+             "flow_body.shape", "unknown shape '{}'; expected none, circle (2-D) or sphere (3-D)", flow_body.shape);
   CASE_CHECK(flow_body.shape != "circle" || flow.dim == 2, src, "flow_body.shape",
-             "a circle is a 2-D body; set flow.dim = 2 (3-D bodies are not available from case files yet)");
+             "a circle is a 2-D body; set flow.dim = 2 or use shape = \"sphere\" in 3-D");
+  CASE_CHECK(flow_body.shape != "sphere" || flow.dim == 3, src, "flow_body.shape",
+             "a sphere is a 3-D body; set flow.dim = 3 or use shape = \"circle\" in 2-D");
   CASE_CHECK(flow_body.radius > 0.0 && flow_body.layers >= 2 && flow_body.surface_nodes >= 0 && flow_body.first_layer >= 0.0,
              src, "flow_body.radius", "need radius > 0, layers >= 2, surface_nodes >= 0, first_layer >= 0; got {}, {}, {}, {}",
              flow_body.radius, flow_body.layers, flow_body.surface_nodes, flow_body.first_layer);

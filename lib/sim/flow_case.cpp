@@ -1,6 +1,7 @@
 // Flow cases: case file -> FlowGrid + FlowParams -> run with output files.
 #include "flapfsi/sim/flow_case.hpp"
 
+#include "flapfsi/core/units.hpp"
 #include "flapfsi/core/version.hpp"
 #include "flapfsi/flow/output.hpp"
 #include "flapfsi/sim/output.hpp"
@@ -55,6 +56,15 @@ flow::FlowGrid make_flow_grid(const CaseConfig& c) {
     body.first_layer = c.flow_body.first_layer;
     return flow::make_box_grid(box, std::vector<flow::CircleBody>{body}, flow::default_flow_stencil_options(box.dim));
   }
+  if (c.flow_body.shape == "sphere") {
+    flow::SphereBody body;
+    body.centre = Vec3(c.flow_body.centre_x, c.flow_body.centre_y, c.flow_body.centre_z);
+    body.radius = c.flow_body.radius;
+    body.layers = c.flow_body.layers;
+    body.surface_nodes = c.flow_body.surface_nodes;
+    body.first_layer = c.flow_body.first_layer;
+    return flow::make_box_grid(box, std::vector<flow::SphereBody>{body}, flow::default_flow_stencil_options(box.dim));
+  }
   return flow::make_box_grid(box);
 }
 
@@ -99,9 +109,10 @@ FlowRunSummary run_flow_to_directory(const CaseConfig& c, const std::string& dir
   s.dt = solver.dt();
   s.memory_bytes = solver.memory_bytes();
   s.has_body = c.flow_body.shape != "none";
-  // Reference length for the coefficients: the diameter (2-D: force per unit span over
-  // 0.5 U² D; U = 1).
+  // Reference size of the coefficients (U = 1): 2-D force per unit span over 0.5 U² D; 3-D
+  // force over 0.5 U² (pi D² / 4), the frontal area.
   const double d_ref = 2.0 * c.flow_body.radius;
+  const double a_ref = c.flow.dim == 3 ? 0.25 * pi * d_ref * d_ref : d_ref;
 
   std::ofstream hist(fs::path(partial) / "flow_history.csv");
   hist << "t,step,iterations,change,max_divergence,cfl,kinetic_energy,pressure_iterations\n";
@@ -141,7 +152,7 @@ FlowRunSummary run_flow_to_directory(const CaseConfig& c, const std::string& dir
       }
       if (s.has_body) {
         for (const auto& l : solver.loads()) {
-          const double cd = l.force.x() / (0.5 * d_ref), cl = l.force.y() / (0.5 * d_ref);
+          const double cd = l.force.x() / (0.5 * a_ref), cl = l.force.y() / (0.5 * a_ref);
           forces << fmt::format("{},{:.8g},{:.8e},{:.8e},{:.8e},{:.8e},{:.8e},{:.8e},{:.8e}\n", l.part, st.t,
                                 l.force.x(), l.force.y(), l.force.z(), cd, cl, l.force_pressure.x(),
                                 l.force_viscous.x());

@@ -187,6 +187,62 @@ TEST_CASE("multigrid on the hybrid pressure operator agrees with the direct solv
   }
 }
 
+TEST_CASE("a sphere's layered cloud: surface quadrature, validation, multigrid vs direct pressure") {
+  BoxSpec b;
+  b.dim = 3;
+  b.lo = Vec3(-2.5, -2.5, -2.5);
+  b.hi = Vec3(2.5, 2.5, 2.5);
+  b.cells = 20;
+  const auto in = BoundaryCondition::prescribed([](const Vec3&, double) { return Vec3(1.0, 0.0, 0.0); },
+                                                [](const Vec3&, double) { return Vec3::Zero(); });
+  for (int f : {0, 2, 3, 4, 5}) b.faces[static_cast<std::size_t>(f)] = in;
+  b.faces[1] = BoundaryCondition::outflow();
+  SphereBody sphere;
+  sphere.radius = 0.5;
+  sphere.layers = 4;
+  const FlowGrid g = make_box_grid(b, std::vector<SphereBody>{sphere}, default_flow_stencil_options(3));
+  const Index surface = g.count(NodeOrigin::meshless_surface), cloud = g.count(NodeOrigin::meshless);
+  std::printf("sphere grid: %ld nodes, %ld surface, %ld cloud, %ld interface, h_min %.3f\n",
+              static_cast<long>(g.size()), static_cast<long>(surface), static_cast<long>(cloud),
+              static_cast<long>(g.count(NodeOrigin::cartesian_interface)), g.h_min);
+  CHECK(surface >= 100);
+  CHECK(cloud > 2 * surface);
+  double area = 0.0;
+  for (Index i = 0; i < g.size(); ++i) area += g.surface_weight[static_cast<std::size_t>(i)];
+  CHECK(std::abs(area - M_PI) < 1e-12);  // 4 pi r², r = 1/2
+  // Surface quadrature: p = x exerts F = −∫ ∇p dV = −(4/3) pi r³ e_x on the body; a uniform
+  // pressure exerts none.
+  FlowParams prm;
+  prm.reynolds = 100.0;
+  prm.tolerance = 1e-9;
+  prm.max_iterations = 60;
+  {
+    ProjectionSolver s(g, prm);
+    s.initialise([](const Vec3&, double) { return Vec3::Zero(); }, [](const Vec3& x, double) { return x.x() + 2.0; });
+    const PartLoad l = s.loads(Vec3::Zero()).at(0);
+    const double volume = 4.0 / 3.0 * M_PI * 0.125;
+    std::printf("sphere: force of p = x + 2: (%.5f, %.2e, %.2e), expected (%.5f, 0, 0)\n", l.force.x(), l.force.y(),
+                l.force.z(), -volume);
+    CHECK(std::abs(l.force.x() + volume) < 0.01 * volume);
+    CHECK(std::abs(l.force.y()) < 0.01 * volume);
+    CHECK(std::abs(l.force.z()) < 0.01 * volume);
+  }
+  // Two steps of the impulsively started sphere: multigrid-preconditioned BiCGStab on the hybrid
+  // operator (lattice multigrid, Jacobi on the cloud) equals the direct solve.
+  FlowParams mg = prm;
+  mg.pressure_solver = "krylov";
+  mg.krylov.with_type("bicgstab").with_preconditioner("multigrid").with_rtol(1e-12).with_max_iterations(2000);
+  const FlowState d = run_steps(g, prm, Vec3(1.0, 0.0, 0.0), 2);
+  double its = 0.0;
+  const FlowState k = run_steps(g, mg, Vec3(1.0, 0.0, 0.0), 2, &its);
+  double du = 0.0;
+  for (int c = 0; c < 3; ++c)
+    du = std::max(du, (d.u[static_cast<std::size_t>(c)] - k.u[static_cast<std::size_t>(c)]).cwiseAbs().maxCoeff());
+  std::printf("sphere: multigrid vs direct max |du| %.2e, <= %.1f pressure iterations per solve\n", du, its);
+  CHECK(du < 1e-8);
+  CHECK(d.u[0].allFinite());
+}
+
 TEST_CASE("field output: a VTK unstructured grid with velocity, pressure and node type") {
   ProjectionSolver s(make_box_grid(flapfsi_test::cavity_box(8)), FlowParams{});
   s.initialise([](const Vec3&, double) { return Vec3::Zero(); });

@@ -136,6 +136,22 @@ struct CircleBody {
   int part_id = 0;
 };
 
+/// A spherical (3-D) solid with a layered meshless cloud, the 3-D counterpart of CircleBody:
+/// layer 0 on the surface with `surface_nodes` quasi-uniform nodes (a Fibonacci lattice, each
+/// node carrying area 4 pi r² / surface_nodes), layer spacing growing geometrically from
+/// `first_layer` to about h at the outer layer, each layer's lattice turned about the polar
+/// axis so that no node lies radially above its neighbour below. Cartesian nodes inside the
+/// solid or within the cloud are removed; the surface is a no_slip boundary of part `part_id`.
+struct SphereBody {
+  Vec3 centre = Vec3::Zero();
+  double radius = 0.5;
+  Index surface_nodes = 0;   ///< 0: about 4 pi r² / (0.6 h)²
+  int layers = 8;
+  double first_layer = 0.0;  ///< 0: 0.8 of the surface node spacing (>= 0.7 of it is required)
+  double margin_h = 0.6;
+  int part_id = 0;
+};
+
 /// GFD parameters of the flow solver's meshless and interface nodes. The Laplacian comes from
 /// `stencil` (3rd-order basis: second-order ∇²); the gradient from a fit of degree
 /// `gradient_order` on the same supports (2nd: second-order ∇). With 3rd-order gradients the
@@ -156,6 +172,9 @@ FlowGrid make_box_grid(const BoxSpec& box, const std::vector<MeshlessPatch>& pat
                        const FlowStencilOptions& gfd_options);
 /// The box with circular solids (2-D) and their clouds.
 FlowGrid make_box_grid(const BoxSpec& box, const std::vector<CircleBody>& bodies,
+                       const FlowStencilOptions& gfd_options);
+/// The box with spherical solids (3-D) and their clouds.
+FlowGrid make_box_grid(const BoxSpec& box, const std::vector<SphereBody>& bodies,
                        const FlowStencilOptions& gfd_options);
 
 }  // namespace flapfsi::flow

@@ -117,10 +117,10 @@ struct CaseConfig {
     double inflow_velocity_x = 1.0, inflow_velocity_y = 0.0, inflow_velocity_z = 0.0;
   } flow_boundary;
   struct FlowBody {
-    std::string shape = "none";           ///< none, circle (2-D)
-    double centre_x = 0.0, centre_y = 0.0, radius = 0.5;
+    std::string shape = "none";           ///< none, circle (2-D), sphere (3-D)
+    double centre_x = 0.0, centre_y = 0.0, centre_z = 0.0, radius = 0.5;
     int layers = 8;
-    int surface_nodes = 0;                ///< 0: 2 pi r / (h/2)
+    int surface_nodes = 0;                ///< 0: circle 2 pi r / (h/2), sphere 4 pi r² / (0.6 h)²
     double first_layer = 0.0;             ///< 0: 0.8 of the surface node spacing (>= 0.7 required)
   } flow_body;
   struct FlowOutput {

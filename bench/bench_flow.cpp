@@ -1,17 +1,19 @@
 // bench_flow: cost of the projection solver per node and time step, all inner iterations
 // included, with the split into momentum (STEP 1), pressure (STEP 2) and correction (STEP 3).
 //
-//   bench_flow [n3d ...]     3-D lid-driven cavities with n³ cells, (n+1)³ nodes (default 24 48;
-//                            multigrid wants n divisible by a power of 2)
+//   bench_flow [n3d ...] [--sphere cells]
+//       3-D lid-driven cavities with n³ cells, (n+1)³ nodes (default 24 48; multigrid wants n
+//       divisible by a power of 2), and the Re = 100 sphere of examples/validation/sphere_re100
+//       with `cells` intervals across its 8 D wide sides (default 32: 54 000 nodes; 112 gives
+//       about 2.2·10⁶ nodes, the issue's size)
 //
 // Prints JSON: {"cases": [{"case", "dim", "nodes", "gfd_nodes", "pressure_solver", "steps",
 // "ns_per_node_step", "projection_iterations_per_step", "pressure_iterations_per_step",
 // "momentum_iterations_per_step", "seconds_per_step", "momentum_fraction",
 // "pressure_fraction", "correct_fraction"}], "target_ns_per_node_step": 400, "note": ...}.
 // Cases: the 2-D cavity (Re 100, 128², cached LU), the 2-D cylinder cloud (Re 100, hybrid,
-// implicit momentum) and 3-D cavities (Re 100, BiCGStab pressure with multigrid on the hybrid
-// operator, and with Jacobi on the assembled matrix). The issue asks for
-// the 3-D sphere at 2·10⁶ nodes: 3-D bodies are not in flapfsi::flow yet (docs/benchmarks.md).
+// implicit momentum), 3-D cavities (Re 100, BiCGStab pressure with multigrid on the hybrid
+// operator, and with Jacobi on the assembled matrix) and the 3-D sphere (multigrid).
 #include "flapfsi/core/kokkos_runtime.hpp"
 #include "flapfsi/flow/flow_grid.hpp"
 #include "flapfsi/flow/projection.hpp"
@@ -72,10 +74,32 @@ BoxSpec cavity(int dim, Index cells) {
 
 }  // namespace
 
+// The sphere of examples/validation/sphere_re100.toml: D = 1 in [-4, 8] x [-4, 4]², inflow on
+// five faces, outflow at x = 8, `cells` lattice intervals across the 8-wide sides.
+FlowGrid sphere_grid(Index cells) {
+  BoxSpec b;
+  b.dim = 3;
+  b.lo = Vec3(-4.0, -4.0, -4.0);
+  b.hi = Vec3(8.0, 4.0, 4.0);
+  b.cells = cells;
+  const auto in = BoundaryCondition::prescribed([](const Vec3&, double) { return Vec3(1.0, 0.0, 0.0); },
+                                                [](const Vec3&, double) { return Vec3::Zero(); });
+  for (int f : {0, 2, 3, 4, 5}) b.faces[static_cast<std::size_t>(f)] = in;
+  b.faces[1] = BoundaryCondition::outflow();
+  SphereBody sphere;
+  sphere.radius = 0.5;
+  sphere.layers = 8;
+  return make_box_grid(b, std::vector<SphereBody>{sphere}, default_flow_stencil_options(3));
+}
+
 int main(int argc, char** argv) {
   KokkosRuntime::ensure_initialized();
   std::vector<Index> sizes;
-  for (int a = 1; a < argc; ++a) sizes.push_back(std::atol(argv[a]));
+  Index sphere_cells = 32;
+  for (int a = 1; a < argc; ++a) {
+    if (std::string(argv[a]) == "--sphere" && a + 1 < argc) sphere_cells = std::atol(argv[++a]);
+    else sizes.push_back(std::atol(argv[a]));
+  }
   if (sizes.empty()) sizes = {24, 48};
   std::vector<std::string> rows;
   FlowParams prm;
@@ -105,6 +129,13 @@ int main(int argc, char** argv) {
       p3.krylov.with_type("bicgstab").with_preconditioner(pc).with_rtol(1e-8).with_max_iterations(20000);
       rows.push_back(run_case(fmt::format("cavity3d_re100_{}", n), make_box_grid(cavity(3, n)), p3, Vec3::Zero(), 3, 3));
     }
+  {
+    FlowParams ps = prm;
+    ps.pressure_solver = "krylov";
+    ps.krylov.with_type("bicgstab").with_preconditioner("multigrid").with_rtol(1e-8).with_max_iterations(20000);
+    rows.push_back(run_case(fmt::format("sphere3d_re100_{}", sphere_cells), sphere_grid(sphere_cells), ps,
+                            Vec3(1.0, 0.0, 0.0), 2, 3));
+  }
   fmt::print("{{\n  \"benchmark\": \"bench_flow\",\n  \"cases\": [\n");
   for (std::size_t k = 0; k < rows.size(); ++k) fmt::print("{}{}\n", rows[k], k + 1 < rows.size() ? "," : "");
   fmt::print("  ],\n  \"target_ns_per_node_step\": 400,\n  \"note\": \"host code (Eigen + Kokkos OpenMP Krylov); "

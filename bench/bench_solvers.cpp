@@ -1,6 +1,6 @@
 // Linear-solver benchmark: BiCGStab on the 3D all-Neumann Poisson problem
 // (matrix-free 7-point stencil, cell-centred, zero-mean right-hand side) at
-// 64³ and 128³ with no, Jacobi and multigrid preconditioning, and a
+// 64³, 128³ and 256³ (default; other sizes as arguments) with no, Jacobi and multigrid preconditioning, and a
 // STREAM-triad kernel in the same run to express the unpreconditioned
 // iteration as a fraction of the machine's memory bandwidth. Prints JSON.
 #include "bench_util.hpp"
@@ -77,8 +77,8 @@ std::string kernel_times(const StencilOperator<Space>& A) {
 
 int main(int argc, char** argv) {
   KokkosRuntime kokkos;
-  std::vector<int> sizes{64, 128};
-  if (argc > 1) {  // bench_solvers 32 64 ...: other sizes
+  std::vector<int> sizes{64, 128, 256};  // the sizes (about 7 minutes on 2 cores)
+  if (argc > 1) {  // bench_solvers 64 128: a quicker run; any other sizes
     sizes.clear();
     for (int i = 1; i < argc; ++i) sizes.push_back(std::stoi(argv[i]));
   }

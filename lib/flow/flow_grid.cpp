@@ -113,6 +113,11 @@ FlowStencilOptions default_flow_stencil_options(int dim) {
   o.stencil.fit.dim = dim;
   o.stencil.fit.order = gfd::TaylorOrder::third;
   o.gradient_order = gfd::TaylorOrder::second;
+  // 3-D: 48 supports (2.5 x the 19 basis terms) instead of the builder's 1.6 x. With 30, nodes
+  // on a sphere cloud's outer layer (between the layer below and the Cartesian nodes 1.3 h
+  // out) got Laplacians with a centre weight of −0.1/h² and the Re = 100 sphere at h = D/6 and
+  // D/8 diverged within 4 steps; with 48 it runs (measured; D/4 ran with either).
+  if (dim == 3) o.stencil.supports = 48;
   return o;
 }
 

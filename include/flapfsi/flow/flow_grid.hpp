@@ -163,6 +163,8 @@ struct FlowStencilOptions {
   gfd::TaylorOrder gradient_order = gfd::TaylorOrder::second;
 };
 
+/// 3rd-order Laplacian basis, 2nd-order gradients; 3-D stencils take 48 supports (2.5 x the
+/// basis) — fewer left unstable outer-layer stencils on sphere clouds (flow_grid.cpp).
 FlowStencilOptions default_flow_stencil_options(int dim);
 
 /// Cartesian nodes over the box only: central differences inside, one-sided on the faces.

@@ -1,0 +1,150 @@
+#!/usr/bin/env python3
+"""Grid-convergence study of a flow body's drag from three or more flapfsi run folders.
+
+    grid_study.py RUN_DIR... [--at T] [--reference CD] [--out PLOT.png]
+
+Each RUN_DIR is a finished `flapfsi run` of the same case at a different flow.cells. Reads
+h from case.toml (shortest box side / flow.cells, in body diameters when the body radius is
+0.5) and Cd at time T (default: the last time all runs reached) from forces.csv. With three
+grids h1 > h2 > h3 it solves Cd(h) = Cd0 + C h^p for the observed order p (any refinement
+ratios: p is the root of (f1 - f2)/(f2 - f3) = (h1^p - h2^p)/(h2^p - h3^p)) and the Richardson
+estimate Cd0, and prints JSON; with --out it plots Cd(t) per grid and Cd against h^p.
+"""
+import argparse
+import csv
+import json
+import math
+import os
+import sys
+
+
+def read_toml_value(path, section, key):
+    sec = None
+    with open(path) as f:
+        for line in f:
+            line = line.split("#", 1)[0].strip()
+            if line.startswith("[") and line.endswith("]"):
+                sec = line[1:-1].strip()
+            elif "=" in line and sec == section:
+                k, v = (s.strip() for s in line.split("=", 1))
+                if k == key:
+                    return v.strip('"')
+    raise SystemExit(f"grid_study: {path} has no {section}.{key}")
+
+
+def load_run(folder):
+    case = os.path.join(folder, "case.toml")
+    forces = os.path.join(folder, "forces.csv")
+    for p in (case, forces):
+        if not os.path.exists(p):
+            raise SystemExit(f"grid_study: {p} is missing; expected a finished flapfsi flow run with a body")
+    dim = int(read_toml_value(case, "flow", "dim"))
+    sides = []
+    for ax in "xyz"[:dim]:
+        lo = float(read_toml_value(case, "flow", f"{ax}_min"))
+        hi = float(read_toml_value(case, "flow", f"{ax}_max"))
+        sides.append(hi - lo)
+    cells = int(read_toml_value(case, "flow", "cells"))
+    diameter = 2.0 * float(read_toml_value(case, "flow_body", "radius"))
+    t, cd = [], []
+    with open(forces, newline="") as f:
+        for row in csv.DictReader(f):
+            t.append(float(row["t"]))
+            cd.append(float(row["Cd"]))
+    if not t:
+        raise SystemExit(f"grid_study: {forces} has no rows")
+    return {"dir": folder, "h": min(sides) / cells / diameter, "cells": cells, "t": t, "cd": cd}
+
+
+def cd_at(run, time):
+    t, cd = run["t"], run["cd"]
+    if time > t[-1] + 1e-9:
+        raise SystemExit(f"grid_study: {run['dir']} ends at t = {t[-1]:.4g}, before t = {time:.4g}")
+    for i in range(1, len(t)):
+        if t[i] >= time:
+            a = (time - t[i - 1]) / (t[i] - t[i - 1])
+            return cd[i - 1] + a * (cd[i] - cd[i - 1])
+    return cd[-1]
+
+
+def observed_order(h, f):
+    """p and f0 of f = f0 + C h^p through three points (h decreasing)."""
+    (h1, h2, h3), (f1, f2, f3) = h, f
+    if (f1 - f2) * (f2 - f3) <= 0.0:
+        return None, None  # not monotone: no asymptotic order
+    target = (f1 - f2) / (f2 - f3)
+
+    def g(p):
+        return (h1 ** p - h2 ** p) / (h2 ** p - h3 ** p) - target
+
+    lo, hi = 0.05, 12.0
+    if g(lo) * g(hi) > 0.0:
+        return None, None
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if g(lo) * g(mid) <= 0.0:
+            hi = mid
+        else:
+            lo = mid
+    p = 0.5 * (lo + hi)
+    f0 = f3 - (f2 - f3) / ((h2 / h3) ** p - 1.0)
+    return p, f0
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("runs", nargs="+")
+    ap.add_argument("--at", type=float, default=None, help="time at which Cd is compared")
+    ap.add_argument("--reference", type=float, default=None, help="published Cd")
+    ap.add_argument("--out", default=None, help="plot file")
+    a = ap.parse_args()
+    runs = sorted((load_run(d) for d in a.runs), key=lambda r: -r["h"])
+    if len(runs) < 3:
+        raise SystemExit("grid_study: expected at least three runs (three resolutions)")
+    time = a.at if a.at is not None else min(r["t"][-1] for r in runs)
+    cds = [cd_at(r, time) for r in runs]
+    p, f0 = observed_order([r["h"] for r in runs[-3:]], cds[-3:])
+    out = {
+        "t": time,
+        "grids": [{"dir": r["dir"], "cells": r["cells"], "h_over_D": r["h"], "cd": c} for r, c in zip(runs, cds)],
+        "observed_order": p,
+        "richardson_cd": f0,
+    }
+    if a.reference is not None:
+        out["reference_cd"] = a.reference
+        out["finest_error_percent"] = 100.0 * (cds[-1] - a.reference) / a.reference
+        if f0 is not None:
+            out["richardson_error_percent"] = 100.0 * (f0 - a.reference) / a.reference
+    print(json.dumps(out, indent=2))
+    if a.out:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 4))
+        for r in runs:
+            ax1.plot(r["t"], r["cd"], label=f"h = D/{1.0 / r['h']:.0f}")
+        if a.reference is not None:
+            ax1.axhline(a.reference, color="k", ls="--", lw=0.8, label=f"reference {a.reference}")
+        ax1.axvline(time, color="grey", lw=0.5)
+        ax1.set_xlabel("t U / D")
+        ax1.set_ylabel("Cd")
+        ax1.set_ylim(min(cds) - 0.1, max(cds) + 0.15)
+        ax1.legend()
+        q = p if p is not None else 2.0
+        ax2.plot([r["h"] ** q for r in runs], cds, "o-", label="runs")
+        if f0 is not None:
+            ax2.plot([0.0], [f0], "s", label=f"Richardson {f0:.4f} (p = {q:.2f})")
+        if a.reference is not None:
+            ax2.axhline(a.reference, color="k", ls="--", lw=0.8)
+        ax2.set_xlabel(f"(h/D)^{q:.2f}")
+        ax2.set_ylabel(f"Cd at t = {time:.3g}")
+        ax2.legend()
+        fig.tight_layout()
+        fig.savefig(a.out, dpi=110)
+        print(f"grid_study: wrote {a.out}", file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()

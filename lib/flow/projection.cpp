@@ -157,7 +157,6 @@ struct ProjectionSolver::Pressure {
   // Multigrid path: the unpinned system as a linalg::HybridOperator, unknowns in lattice
   // order then the meshless nodes; unknown_of[i] is flow node i's unknown.
   std::vector<Index> unknown_of;
-  Index unknowns = 0;
   linalg::Vector<linalg::DefaultSpace> b, x;
   double last_incompatibility = 0.0;
 
@@ -835,6 +834,7 @@ std::size_t ProjectionSolver::memory_bytes() const {
   const Pressure& P = *pressure_;
   b += P.A.values.size() * (sizeof(double) + sizeof(int)) + P.A.rowptr.size() * sizeof(int);
   if (P.lu) b += P.lu->memory_bytes();
+  if (const auto* H = dynamic_cast<const linalg::HybridOperator<>*>(P.op.get())) b += H->memory_bytes();
   b += P.left.size() * sizeof(double);
   return b;
 }

@@ -121,3 +121,18 @@ def test_keyboard_interrupt_leaves_consistent_resumable_state(tmp_path, main_cas
     assert 0 < done < simulation.total_steps
     simulation.step()
     assert simulation.steps_done == done + 1
+
+
+def test_flow_case_from_python_writes_what_the_command_writes(tmp_path, cli):
+    case = SOURCE_DIR / "examples" / "validation" / "cavity2d_re100.toml"
+    overrides = {"flow.cells": 8, "flow.t_end": 0.5}
+    res = flapfsi.run(case, overrides=overrides, output_dir=tmp_path / "py")
+    subprocess.run([cli, "run", str(case), "--output", str(tmp_path / "cli"),
+                    "--set", "flow.cells=8", "--set", "flow.t_end=0.5"], check=True, capture_output=True)
+    for f in ("centreline_u.csv", "centreline_v.csv", "case.toml"):
+        assert (tmp_path / "py" / f).read_bytes() == (tmp_path / "cli" / f).read_bytes(), f
+    assert res.summary["status"] == "completed"
+    assert res.summary["nodes"] == 81
+    assert res.history["t"][-1] == pytest.approx(res.summary["t_end"])
+    with pytest.raises(flapfsi.ConfigError, match="pass output_dir"):
+        flapfsi.run(case, overrides=overrides)

@@ -93,6 +93,18 @@ class Result:
     summary: Dict[str, Any]
     output_dir: Optional[str] = None
     case_toml: str = field(default="", repr=False)
+    #: flow cases: columns of forces.csv (with a body); history is flow_history.csv there
+    forces: Dict[str, np.ndarray] = field(default_factory=dict)
+
+
+def _csv_columns(path: str) -> Dict[str, np.ndarray]:
+    if not os.path.exists(path):
+        return {}
+    data = np.genfromtxt(path, delimiter=",", names=True, dtype=None, encoding="utf-8")
+    if data.size == 0:
+        return {}
+    data = np.atleast_1d(data)
+    return {name: np.asarray(data[name]) for name in data.dtype.names}
 
 
 def run(case: Union["sim.CaseConfig", str, os.PathLike],
@@ -103,7 +115,9 @@ def run(case: Union["sim.CaseConfig", str, os.PathLike],
     """Build the simulation a case describes and run it.
 
     `case` is a CaseConfig or a path. With `output_dir` the same files as the
-    flapfsi command are written (byte for byte). `progress(fraction)` is called
+    flapfsi command are written (byte for byte). A flow case ([flow] enabled =
+    true) needs `output_dir`; its Result holds flow_history.csv as `history`
+    and forces.csv as `forces`. `progress(fraction)` is called
     every `progress_interval_steps`. Ctrl-C raises KeyboardInterrupt at a step
     boundary; with `output_dir` the folder then holds complete rows and
     status "interrupted" in summary.json.
@@ -112,6 +126,15 @@ def run(case: Union["sim.CaseConfig", str, os.PathLike],
         case = load_case(case, overrides)
     elif overrides:
         case = parse_case(case.to_toml(), "<case>", overrides)
+    if case.is_flow:
+        if output_dir is None:
+            raise ConfigError("run: a flow case ([flow] enabled = true) writes its fields and histories "
+                              "to a folder; pass output_dir")
+        out = os.fspath(output_dir)
+        summary = _core.sim.run_flow_case(case, out, progress)
+        return Result(history=_csv_columns(os.path.join(out, "flow_history.csv")), wingtips={},
+                      summary=dict(summary), output_dir=out, case_toml=case.to_toml(),
+                      forces=_csv_columns(os.path.join(out, "forces.csv")))
     simulation = _core.sim.Simulation.from_case(case)
     out = None if output_dir is None else os.fspath(output_dir)
     r = simulation.run(progress=progress, progress_interval_steps=progress_interval_steps,

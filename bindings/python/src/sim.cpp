@@ -6,6 +6,7 @@
 #include <flapfsi/core/kokkos_runtime.hpp>
 #include <flapfsi/core/units.hpp>
 #include <flapfsi/sim/case_config.hpp>
+#include <flapfsi/sim/flow_case.hpp>
 #include <flapfsi/sim/output.hpp>
 #include <flapfsi/sim/simulation.hpp>
 #include <flapfsi/sim/trim.hpp>
@@ -119,15 +120,62 @@ py::dict run_simulation(Simulation& sim, const py::object& progress, int interva
   return out;
 }
 
+py::dict flow_summary_dict(const FlowRunSummary& s) {
+  py::dict d;
+  d["status"] = s.status;
+  d["message"] = s.message;
+  d["steps"] = s.steps;
+  d["t_end"] = s.t_end;
+  d["dt"] = s.dt;
+  d["nodes"] = s.nodes;
+  d["gfd_nodes"] = s.gfd_nodes;
+  d["run_time_s"] = s.wall_time_s;
+  d["ns_per_node_step"] = s.ns_per_node_step;
+  d["mean_projection_iterations"] = s.mean_iterations;
+  d["max_divergence"] = s.max_divergence;
+  d["memory_bytes"] = s.memory_bytes;
+  if (s.has_body) {
+    d["mean_cd"] = s.mean_cd;
+    d["mean_cl"] = s.mean_cl;
+    d["cd_amplitude"] = s.cd_amplitude;
+    d["cl_amplitude"] = s.cl_amplitude;
+    d["strouhal"] = s.strouhal;
+    d["shedding_periods"] = s.shedding_periods;
+  }
+  return d;
+}
+
+// A flow case into `dir` (the files of `flapfsi run`); progress(fraction) like Simulation.run;
+// Ctrl-C stops at a step boundary (status "interrupted", the folder complete) and raises
+// KeyboardInterrupt.
+py::dict run_flow_case(const CaseConfig& c, const std::string& dir, const py::object& progress) {
+  bool interrupted = false;
+  auto cb = [&](double fraction) {
+    if (PyErr_CheckSignals() != 0) {
+      interrupted = true;
+      return false;
+    }
+    if (!progress.is_none()) progress(fraction);
+    return true;
+  };
+  const FlowRunSummary s = run_flow_to_directory(c, dir, cb);
+  if (interrupted) throw py::error_already_set();
+  return flow_summary_dict(s);
+}
+
 }  // namespace
 
 void init_sim(py::module_& m) {
   py::class_<CaseConfig>(m, "CaseConfig", "Every parameter of a simulation (see docs/user-guide.md).")
       .def("to_toml", [](const CaseConfig& c) { return to_toml(c); })
+      .def_property_readonly("is_flow", [](const CaseConfig& c) { return c.flow.enabled; },
+                             "True for a Navier–Stokes flow case ([flow] enabled = true)")
       .def("validate", &CaseConfig::validate, py::arg("source") = "case");
   m.def("load_case", &load_case, py::arg("path"), py::arg("overrides") = Overrides{},
         "Load a TOML case; overrides are (section.key, TOML value text) pairs.");
   m.def("parse_case", &parse_case, py::arg("text"), py::arg("source"), py::arg("overrides") = Overrides{});
+  m.def("run_flow_case", &run_flow_case, py::arg("case"), py::arg("output_dir"), py::arg("progress") = py::none(),
+        "Run a flow case ([flow] enabled = true) into output_dir, as `flapfsi run` does; returns the summary.");
 
   py::class_<TrimResult>(m, "TrimResult")
       .def_readonly("stroke", &TrimResult::stroke)

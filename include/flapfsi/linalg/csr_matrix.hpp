@@ -57,9 +57,9 @@ class CsrMatrix final : public LinearOperator<Space> {
                   "CsrMatrix: expected a non-empty square matrix, got {} x {}; "
                   "Krylov solvers need square systems",
                   host_.rows, host_.cols);
-    rowptr_ = copy_to_device<int>("flapfsi::linalg::csr_rowptr", host_.rowptr);
-    colind_ = copy_to_device<int>("flapfsi::linalg::csr_colind", host_.colind);
-    values_ = copy_to_device<double>("flapfsi::linalg::csr_values", host_.values);
+    rowptr_ = copy_to_space<int, memory_space>("flapfsi::linalg::csr_rowptr", host_.rowptr);
+    colind_ = copy_to_space<int, memory_space>("flapfsi::linalg::csr_colind", host_.colind);
+    values_ = copy_to_space<double, memory_space>("flapfsi::linalg::csr_values", host_.values);
   }
 
   Index rows() const override { return host_.rows; }
@@ -80,16 +80,6 @@ class CsrMatrix final : public LinearOperator<Space> {
   Kokkos::View<const double*, memory_space> values() const { return values_; }
 
  private:
-  template <class T>
-  static Kokkos::View<const T*, memory_space> copy_to_device(const std::string& label,
-                                                            const std::vector<T>& v) {
-    Kokkos::View<T*, memory_space> d(label, v.size());
-    auto h = Kokkos::create_mirror_view(d);
-    for (size_t i = 0; i < v.size(); ++i) h(i) = v[i];
-    Kokkos::deep_copy(d, h);
-    return d;
-  }
-
   HostCsr host_;
   Kokkos::View<const int*, memory_space> rowptr_;
   Kokkos::View<const int*, memory_space> colind_;

@@ -237,15 +237,6 @@ void hybrid_csr_apply(const Kokkos::View<const int*, typename Space::memory_spac
       });
 }
 
-template <class T, class Mem>
-Kokkos::View<const T*, Mem> to_view(const std::string& label, const std::vector<T>& v) {
-  Kokkos::View<T*, Mem> d(label, v.size());
-  auto h = Kokkos::create_mirror_view(d);
-  for (std::size_t i = 0; i < v.size(); ++i) h(i) = v[i];
-  Kokkos::deep_copy(d, h);
-  return d;
-}
-
 std::uint64_t next_operator_id();
 }  // namespace detail
 
@@ -279,7 +270,7 @@ class HybridOperator final : public LinearOperator<Space> {
     coeffs_ = vertex_coeffs(rows_.lattice);
     std::vector<std::uint8_t> k(rows_.kind.size());
     for (std::size_t i = 0; i < k.size(); ++i) k[i] = static_cast<std::uint8_t>(rows_.kind[i]);
-    kind_ = detail::to_view<std::uint8_t, memory_space>("flapfsi::linalg::hybrid_kind", k);
+    kind_ = copy_to_space<std::uint8_t, memory_space>("flapfsi::linalg::hybrid_kind", k);
     // compact CSR of the non-empty rows
     std::vector<int> row_of, rowptr{0}, colind;
     std::vector<double> values;
@@ -295,10 +286,10 @@ class HybridOperator final : public LinearOperator<Space> {
       rowptr.push_back(static_cast<int>(colind.size()));
     }
     csr_rows_ = static_cast<Index>(row_of.size());
-    row_of_ = detail::to_view<int, memory_space>("flapfsi::linalg::hybrid_row_of", row_of);
-    rowptr_ = detail::to_view<int, memory_space>("flapfsi::linalg::hybrid_rowptr", rowptr);
-    colind_ = detail::to_view<int, memory_space>("flapfsi::linalg::hybrid_colind", colind);
-    values_ = detail::to_view<double, memory_space>("flapfsi::linalg::hybrid_values", values);
+    row_of_ = copy_to_space<int, memory_space>("flapfsi::linalg::hybrid_row_of", row_of);
+    rowptr_ = copy_to_space<int, memory_space>("flapfsi::linalg::hybrid_rowptr", rowptr);
+    colind_ = copy_to_space<int, memory_space>("flapfsi::linalg::hybrid_colind", colind);
+    values_ = copy_to_space<double, memory_space>("flapfsi::linalg::hybrid_values", values);
   }
 
   Index rows() const override { return rows_.size(); }
@@ -307,10 +298,7 @@ class HybridOperator final : public LinearOperator<Space> {
     if (csr_rows_ > 0) detail::hybrid_csr_apply<Space>(row_of_, rowptr_, colind_, values_, x, y);
   }
   void diagonal(const vector_type& d) const override {
-    const auto host = host_diagonal();
-    auto h = Kokkos::create_mirror_view(d);
-    for (std::size_t i = 0; i < host.size(); ++i) h(i) = host[i];
-    Kokkos::deep_copy(d, h);
+    Kokkos::deep_copy(d, copy_to_space<double, memory_space>("flapfsi::linalg::hybrid_diag", host_diagonal()));
   }
   HostCsr to_host_csr() const override;
   std::string describe() const override {
@@ -414,10 +402,7 @@ class VertexMultigrid {
       double sw = 0.0;
       for (double v : w) sw += v;
       for (double& v : w) v /= sw;
-      coarse_left_ = Vector<Space>("flapfsi::linalg::vmg_left", w.size());
-      auto h = Kokkos::create_mirror_view(coarse_left_);
-      for (std::size_t i = 0; i < w.size(); ++i) h(i) = w[i];
-      Kokkos::deep_copy(coarse_left_, h);
+      coarse_left_ = copy_to_space<double, typename Space::memory_space>("flapfsi::linalg::vmg_left", w);
     }
   }
 
@@ -540,8 +525,8 @@ class HybridMultigrid {
         w[s] = dl / diag[s];
       }
     }
-    weight_ = to_vector(w, "flapfsi::linalg::hmg_weight");
-    inv_diag_ = to_vector(inv, "flapfsi::linalg::hmg_inv_diag");
+    weight_ = copy_to_space<double, typename Space::memory_space>("flapfsi::linalg::hmg_weight", w);
+    inv_diag_ = copy_to_space<double, typename Space::memory_space>("flapfsi::linalg::hmg_inv_diag", inv);
     built_for_ = A.id();
   }
 
@@ -554,14 +539,6 @@ class HybridMultigrid {
   std::size_t memory_bytes() const { return mg_.memory_bytes() + 8 * (weight_.extent(0) + inv_diag_.extent(0)); }
 
  private:
-  Vector<Space> to_vector(const std::vector<double>& v, const char* label) const {
-    Vector<Space> d(std::string(label), v.size());
-    auto h = Kokkos::create_mirror_view(d);
-    for (std::size_t i = 0; i < v.size(); ++i) h(i) = v[i];
-    Kokkos::deep_copy(d, h);
-    return d;
-  }
-
   SolverParams params_;
   VertexMultigrid<Space> mg_;
   Vector<Space> weight_, inv_diag_;

@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <vector>
 
 namespace flapfsi::linalg {
 
@@ -29,6 +30,16 @@ using Vector = Kokkos::View<double*, typename Space::memory_space>;
 template <class Space>
 inline constexpr bool host_space_v =
     Kokkos::SpaceAccessibility<Kokkos::HostSpace, typename Space::memory_space>::accessible;
+
+/// A copy of host data in memory space `Mem` (operator set-up: CSR arrays, weights, kinds).
+template <class T, class Mem>
+Kokkos::View<T*, Mem> copy_to_space(const std::string& label, const std::vector<T>& v) {
+  Kokkos::View<T*, Mem> d(label, v.size());
+  auto h = Kokkos::create_mirror_view(d);
+  for (std::size_t i = 0; i < v.size(); ++i) h(i) = v[i];
+  Kokkos::deep_copy(d, h);
+  return d;
+}
 
 /// Several sums in one reduction (used by the fused kernels and reduce_sum).
 template <int N>

@@ -12,7 +12,6 @@ namespace flapfsi::grid {
 
 namespace {
 
-
 Vec3 vertex(const kinematics::TriangleMesh& m, Index v) { return m.vertices.row(v).transpose(); }
 
 // Closest point on triangle abc to p (regions by barycentric tests).
@@ -370,6 +369,29 @@ HybridGrid::ActiveSet HybridGrid::active_set(bool include_surface) const {
     off += c.size();
   }
   return set;
+}
+
+std::vector<double> interpolate_became_active(const HybridGrid& before, const ActivityChange& change,
+                                              const VecX& field_before, const gfd::StencilOptions& options) {
+  FLAPFSI_CHECK(field_before.size() == before.total_nodes(), DimensionError,
+                "interpolate_became_active: expected one value per grid node ({}), got {}",
+                before.total_nodes(), field_before.size());
+  if (change.became_active.empty()) return {};
+  const HybridGrid::ActiveSet set = before.active_set(true);
+  const gfd::NeighbourSearch search(set.points, before.lattice().dim);
+  VecX values(static_cast<Index>(set.points.size()));
+  for (std::size_t k = 0; k < set.points.size(); ++k) values[static_cast<Index>(k)] = field_before[set.global[k]];
+  std::vector<double> out;
+  out.reserve(change.became_active.size());
+  for (Index node : change.became_active) {
+    FLAPFSI_CHECK(!before.classification().active(node), ConfigError,
+                  "interpolate_became_active: lattice node {} was already active in the grid given "
+                  "as `before`; pass a copy of the grid taken before set_pose",
+                  node);
+    const gfd::PointStencil ps = gfd::build_point_stencil(search, before.lattice().position(node), options);
+    out.push_back(ps.apply(gfd::Operator::value, values));
+  }
+  return out;
 }
 
 StencilRoles classify_stencils(const HybridGrid& grid, const gfd::StencilSet& set,

@@ -126,6 +126,57 @@ TEST_CASE("hole cutting and classification around a sphere, re-classification af
     CHECK(fresh.active(node));
   }
   CHECK(std::abs(grid.classification().inside_solid - expected) / expected < 0.03);
+
+}
+
+TEST_CASE("values for nodes uncovered by a move: GFD point fits over the grid before the move") {
+  // An icosphere cloud (quasi-uniform; a latitude-longitude mesh crowds its nodes along the
+  // rings near the poles, where a 3-D cubic fit is rank-deficient).
+  const kinematics::TriangleMesh mesh = grid_test::icosphere(R, 3);
+  CloudOptions o;
+  o.layers = 5;
+  o.first_layer_m = 0.2 * h;
+  o.outer_spacing_m = h;
+  HybridGrid grid(box(), {make_node_cloud(mesh, 1, o)});
+  const HybridGrid before = grid;
+  // A move of 0.6 h (a time step moves a part by a fraction of h): every uncovered node lay in
+  // the old cloud, so its fit interpolates. (A move beyond the cut depth uncovers nodes that
+  // were inside the solid, whose fits extrapolate across the surface.)
+  const Mat3 R_WP = Eigen::AngleAxisd(0.05, Vec3(0.3, -0.5, 0.8).normalized()).toRotationMatrix();
+  const ActivityChange change = grid.set_pose(0, RigidTransform(R_WP, Vec3(0.5 * h, -0.3 * h, 0.2 * h)));
+  REQUIRE(!change.became_active.empty());
+  // Values for the uncovered nodes: a GFD point fit over the nodes that carried values before
+  // the move. A cubic (the 3rd-order basis) is reproduced to round-off; a smooth function to
+  // about the fit's truncation error.
+  gfd::StencilOptions fit;
+  fit.fit.dim = 3;
+  fit.fit.order = gfd::TaylorOrder::third;
+  fit.supports = 48;  // 2.5 x the basis: 30 leave a few outliers on layered clouds (docs/validation.md)
+  const auto cubic = [](const Vec3& x) {
+    return 1.0 + 2.0 * x.x() - x.y() * x.z() + 3.0 * x.x() * x.x() * x.y() - x.z() * x.z() * x.z();
+  };
+  const auto smooth = [](const Vec3& x) { return std::sin(3.0 * x.x()) * std::cos(2.0 * x.y()) + std::exp(x.z()); };
+  for (int which = 0; which < 2; ++which) {
+    VecX f(before.total_nodes());
+    for (Index gid = 0; gid < before.total_nodes(); ++gid) {
+      const Vec3 x = before.position(gid);
+      f[gid] = which == 0 ? cubic(x) : smooth(x);
+    }
+    for (Index node : change.became_active) f[node] = 1e30;  // inactive before: must not be read
+    const std::vector<double> v = interpolate_became_active(before, change, f, fit);
+    REQUIRE(v.size() == change.became_active.size());
+    double err = 0.0;
+    for (std::size_t k = 0; k < v.size(); ++k) {
+      const Vec3 x = grid.lattice().position(change.became_active[k]);
+      const double e = std::abs(v[k] - (which == 0 ? cubic(x) : smooth(x)));
+      err = std::max(err, e);
+    }
+    std::printf("interpolation onto %zu uncovered nodes (%s): max error %.2e\n", v.size(),
+                which == 0 ? "cubic" : "sin cos exp", err);
+    CHECK(err < (which == 0 ? 1e-10 : 2e-5));
+  }
+  CHECK_THROWS_AS(interpolate_became_active(grid, change, VecX::Zero(grid.total_nodes()), fit), ConfigError);
+  CHECK_THROWS_AS(interpolate_became_active(before, change, VecX::Zero(3), fit), DimensionError);
 }
 
 TEST_CASE("GFD stencils on the interface and meshless nodes of the sphere case") {

@@ -5,6 +5,7 @@
 
 #include "flapfsi/core/transform.hpp"
 #include "flapfsi/core/types.hpp"
+#include "flapfsi/gfd/builder.hpp"
 #include "flapfsi/gfd/cartesian.hpp"
 #include "flapfsi/gfd/stencil.hpp"
 #include "flapfsi/kinematics/surface_mesh.hpp"
@@ -135,6 +136,19 @@ class HybridGrid {
   ClassifyOptions options_;
   Classification state_;
 };
+
+/// Values for the Cartesian nodes that became active in a move (ActivityChange::became_active):
+/// a GFD point fit at each of them (gfd::build_point_stencil with `options`) over the nodes
+/// that carried values *before* the move — pass a copy of the grid taken before set_pose and
+/// the field on it (one value per global node, HybridGrid numbering; inactive entries are not
+/// read). Before the move an uncovered node lay inside the cloud, so its supports surround it
+/// (after the move the uncovered nodes form a crescent whose fits would be one-sided). Move by
+/// less than the cut depth per call (a time step's motion): a node that was inside the solid
+/// has no fluid values around it and its fit extrapolates across the surface.
+/// Returns one value per became_active node, in that order. DimensionError for a field of the
+/// wrong size; the fit's NumericalError when a node has no usable support.
+std::vector<double> interpolate_became_active(const HybridGrid& before, const ActivityChange& change,
+                                              const VecX& field_before, const gfd::StencilOptions& options);
 
 /// Stencil rows split by what a rigid move of the clouds does to them (DESIGN.md §3).
 struct StencilRoles {

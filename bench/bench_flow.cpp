@@ -77,15 +77,7 @@ BoxSpec cavity(int dim, Index cells) {
 // The sphere of examples/validation/sphere_re100.toml: D = 1 in [-4, 8] x [-4, 4]², inflow on
 // five faces, outflow at x = 8, `cells` lattice intervals across the 8-wide sides.
 FlowGrid sphere_grid(Index cells) {
-  BoxSpec b;
-  b.dim = 3;
-  b.lo = Vec3(-4.0, -4.0, -4.0);
-  b.hi = Vec3(8.0, 4.0, 4.0);
-  b.cells = cells;
-  const auto in = BoundaryCondition::prescribed([](const Vec3&, double) { return Vec3(1.0, 0.0, 0.0); },
-                                                [](const Vec3&, double) { return Vec3::Zero(); });
-  for (int f : {0, 2, 3, 4, 5}) b.faces[static_cast<std::size_t>(f)] = in;
-  b.faces[1] = BoundaryCondition::outflow();
+  const BoxSpec b = free_stream_box(3, Vec3(-4.0, -4.0, -4.0), Vec3(8.0, 4.0, 4.0), cells);
   SphereBody sphere;
   sphere.radius = 0.5;
   sphere.layers = 8;
@@ -107,15 +99,7 @@ int main(int argc, char** argv) {
   prm.tolerance = 1e-6;
   rows.push_back(run_case("cavity2d_re100", make_box_grid(cavity(2, 127)), prm, Vec3::Zero(), 20, 20));
   {
-    BoxSpec b;
-    b.dim = 2;
-    b.lo = Vec3(-4.0, -4.0, 0.0);
-    b.hi = Vec3(12.0, 4.0, 0.0);
-    b.cells = 80;
-    const auto in = BoundaryCondition::prescribed([](const Vec3&, double) { return Vec3(1.0, 0.0, 0.0); },
-                                                  [](const Vec3&, double) { return Vec3::Zero(); });
-    b.faces[0] = b.faces[2] = b.faces[3] = in;
-    b.faces[1] = BoundaryCondition::outflow();
+    const BoxSpec b = free_stream_box(2, Vec3(-4.0, -4.0, 0.0), Vec3(12.0, 4.0, 0.0), 80);
     CircleBody body;
     body.radius = 0.5;
     body.layers = 10;

@@ -108,6 +108,19 @@ void BoxSpec::validate() const {
   for (int f = 0; f < 2 * dim; ++f) faces[static_cast<std::size_t>(f)].validate();
 }
 
+BoxSpec free_stream_box(int dim, const Vec3& lo, const Vec3& hi, Index cells, double U) {
+  BoxSpec b;
+  b.dim = dim;
+  b.lo = lo;
+  b.hi = hi;
+  b.cells = cells;
+  const auto in = BoundaryCondition::prescribed([U](const Vec3&, double) { return Vec3(U, 0.0, 0.0); },
+                                                [](const Vec3&, double) { return Vec3::Zero(); });
+  for (std::size_t f = 0; f < 6; ++f) b.faces[f] = in;
+  b.faces[1] = BoundaryCondition::outflow();
+  return b;
+}
+
 FlowStencilOptions default_flow_stencil_options(int dim) {
   FlowStencilOptions o;
   o.stencil.fit.dim = dim;
@@ -192,6 +205,16 @@ struct Builder {
                     "faces in direction {}; move it inwards or enlarge the box",
                     what, c.x(), c.y(), c.z(), reach, 3.0 * lat.h, d);
     }
+  }
+
+  // A body: removes the lattice nodes closer than `reach` to `centre` (the solid, its cloud
+  // and a margin) and adds the body's no_slip condition; returns its index in extra_conditions.
+  int cut_body(const Vec3& centre, double reach, const char* what) {
+    check_clear_of_faces(centre, reach, what);
+    for (Index l = 0; l < lat.size(); ++l)
+      if ((lat.position(l) - centre).norm() < reach) removed[static_cast<std::size_t>(l)] = 1;
+    extra_conditions.push_back(BoundaryCondition::no_slip());
+    return static_cast<int>(extra_conditions.size()) - 1;
   }
 
   FlowGrid finish(const FlowStencilOptions& opts) const {
@@ -352,6 +375,13 @@ std::vector<double> layer_distances(const char* what, double first, double ds, d
   return d;
 }
 
+// Tangential node spacing on layer k: near the layer's radial spacing (so the layer's nodes
+// are about as far apart along it as across), at least the surface spacing ds, at most h.
+double layer_arc(const std::vector<double>& d, int k, double ds, double h) {
+  const double dr = k == 0 ? d[1] : d[static_cast<std::size_t>(k)] - d[static_cast<std::size_t>(k) - 1];
+  return std::max(ds, std::min(dr * 1.5, h));
+}
+
 }  // namespace
 
 FlowGrid make_box_grid(const BoxSpec& box) {
@@ -422,19 +452,10 @@ FlowGrid make_box_grid(const BoxSpec& box, const std::vector<CircleBody>& bodies
     const double first = body.first_layer > 0.0 ? body.first_layer : 0.8 * ds;
     const std::vector<double> d = layer_distances("circular body", first, ds, h, body.layers,
                                                   static_cast<Index>(std::ceil(2.0 * pi * body.radius * 0.7 / first)));
-    const double outer = body.radius + d.back();
-    b.check_clear_of_faces(body.centre, outer + body.margin_h * h, "circular body");
-    for (Index l = 0; l < b.lat.size(); ++l) {
-      if ((b.lat.position(l) - body.centre).norm() < outer + body.margin_h * h)
-        b.removed[static_cast<std::size_t>(l)] = 1;
-    }
-    const int cond = static_cast<int>(b.extra_conditions.size());
-    b.extra_conditions.push_back(BoundaryCondition::no_slip());
+    const int cond = b.cut_body(body.centre, body.radius + d.back() + body.margin_h * h, "circular body");
     for (int k = 0; k <= body.layers; ++k) {
       const double rk = body.radius + d[static_cast<std::size_t>(k)];
-      // Keep the arc spacing near the radial spacing of the layer (at least the surface count).
-      const double dr = k == 0 ? first : d[static_cast<std::size_t>(k)] - d[static_cast<std::size_t>(k) - 1];
-      const double arc = std::max(ds, std::min(dr * 1.5, h));
+      const double arc = layer_arc(d, k, ds, h);
       const Index nk = std::max<Index>(8, static_cast<Index>(std::ceil(2.0 * pi * rk / arc)));
       const Index count = k == 0 ? ns : std::min(nk, ns);
       const double phase = (k % 2) * 0.5;
@@ -472,18 +493,10 @@ FlowGrid make_box_grid(const BoxSpec& box, const std::vector<SphereBody>& bodies
     const std::vector<double> d = layer_distances(
         "spherical body", first, ds, h, body.layers,
         static_cast<Index>(std::ceil(area / (first * first / 0.49))));
-    const double outer = body.radius + d.back();
-    b.check_clear_of_faces(body.centre, outer + body.margin_h * h, "spherical body");
-    for (Index l = 0; l < b.lat.size(); ++l) {
-      if ((b.lat.position(l) - body.centre).norm() < outer + body.margin_h * h)
-        b.removed[static_cast<std::size_t>(l)] = 1;
-    }
-    const int cond = static_cast<int>(b.extra_conditions.size());
-    b.extra_conditions.push_back(BoundaryCondition::no_slip());
+    const int cond = b.cut_body(body.centre, body.radius + d.back() + body.margin_h * h, "spherical body");
     for (int k = 0; k <= body.layers; ++k) {
       const double rk = body.radius + d[static_cast<std::size_t>(k)];
-      const double dr = k == 0 ? first : d[static_cast<std::size_t>(k)] - d[static_cast<std::size_t>(k) - 1];
-      const double arc = std::max(ds, std::min(dr * 1.5, h));
+      const double arc = layer_arc(d, k, ds, h);
       const Index nk = std::max<Index>(20, static_cast<Index>(std::ceil(4.0 * pi * rk * rk / (arc * arc))));
       const Index count = k == 0 ? ns : nk;  // outer layers keep a spacing of at most about h
       const double turn = 0.5 * golden * k;  // turn each layer about the polar axis

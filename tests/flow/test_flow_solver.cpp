@@ -156,15 +156,7 @@ TEST_CASE("multigrid on the hybrid pressure operator agrees with the direct solv
     cases.push_back({"3-D cavity 16^3", make_box_grid(b), Vec3::Zero(), 15.0});
   }
   {  // 2-D cylinder: inflow, outflow (p = 0 face), a layered cloud around the body
-    BoxSpec b;
-    b.dim = 2;
-    b.lo = Vec3(-4.0, -4.0, 0.0);
-    b.hi = Vec3(12.0, 4.0, 0.0);
-    b.cells = 32;
-    const auto in = BoundaryCondition::prescribed([](const Vec3&, double) { return Vec3(1.0, 0.0, 0.0); },
-                                                  [](const Vec3&, double) { return Vec3::Zero(); });
-    b.faces[0] = b.faces[2] = b.faces[3] = in;
-    b.faces[1] = BoundaryCondition::outflow();
+    const BoxSpec b = free_stream_box(2, Vec3(-4.0, -4.0, 0.0), Vec3(12.0, 4.0, 0.0), 32);
     CircleBody body;
     body.radius = 0.5;
     body.layers = 6;
@@ -188,15 +180,7 @@ TEST_CASE("multigrid on the hybrid pressure operator agrees with the direct solv
 }
 
 TEST_CASE("a sphere's layered cloud: surface quadrature, validation, multigrid vs direct pressure") {
-  BoxSpec b;
-  b.dim = 3;
-  b.lo = Vec3(-2.5, -2.5, -2.5);
-  b.hi = Vec3(2.5, 2.5, 2.5);
-  b.cells = 20;
-  const auto in = BoundaryCondition::prescribed([](const Vec3&, double) { return Vec3(1.0, 0.0, 0.0); },
-                                                [](const Vec3&, double) { return Vec3::Zero(); });
-  for (int f : {0, 2, 3, 4, 5}) b.faces[static_cast<std::size_t>(f)] = in;
-  b.faces[1] = BoundaryCondition::outflow();
+  const BoxSpec b = free_stream_box(3, Vec3(-2.5, -2.5, -2.5), Vec3(2.5, 2.5, 2.5), 20);
   SphereBody sphere;
   sphere.radius = 0.5;
   sphere.layers = 4;

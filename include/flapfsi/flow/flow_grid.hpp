@@ -108,6 +108,10 @@ struct BoxSpec {
   void validate() const;
 };
 
+/// A box for a body in the uniform stream u = (U, 0, 0): prescribed velocity (with zero ∂u/∂t)
+/// on every face but x_hi, outflow (p = 0) on x_hi.
+BoxSpec free_stream_box(int dim, const Vec3& lo, const Vec3& hi, Index cells, double U = 1.0);
+
 /// A region of scattered meshless nodes replacing the Cartesian nodes of a disk (2-D) or ball
 /// (3-D): a rotated, jittered lattice of spacing `spacing_h` h inside radius − gap_h h. The
 /// Cartesian nodes left around it whose lattice neighbours are gone get GFD stencils.

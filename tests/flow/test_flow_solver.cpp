@@ -153,7 +153,7 @@ TEST_CASE("multigrid on the hybrid pressure operator agrees with the direct solv
     BoxSpec b = flapfsi_test::cavity_box(16);
     b.dim = 3;
     b.hi = Vec3(1.0, 1.0, 1.0);
-    cases.push_back({"3-D cavity 16^3", make_box_grid(b), Vec3::Zero(), 15.0});
+    cases.push_back({"3-D cavity 16^3", make_box_grid(b), Vec3::Zero(), 10.0});
   }
   {  // 2-D cylinder: inflow, outflow (p = 0 face), a layered cloud around the body
     const BoxSpec b = free_stream_box(2, Vec3(-4.0, -4.0, 0.0), Vec3(12.0, 4.0, 0.0), 32);
@@ -161,7 +161,7 @@ TEST_CASE("multigrid on the hybrid pressure operator agrees with the direct solv
     body.radius = 0.5;
     body.layers = 6;
     cases.push_back({"2-D cylinder", make_box_grid(b, std::vector<CircleBody>{body}, default_flow_stencil_options(2)),
-                     Vec3(1.0, 0.0, 0.0), 80.0});
+                     Vec3(1.0, 0.0, 0.0), 45.0});
   }
   for (const Case& c : cases) {
     const FlowState d = run_steps(c.grid, prm, c.u0, 3);
@@ -224,6 +224,7 @@ TEST_CASE("a sphere's layered cloud: surface quadrature, validation, multigrid v
     du = std::max(du, (d.u[static_cast<std::size_t>(c)] - k.u[static_cast<std::size_t>(c)]).cwiseAbs().maxCoeff());
   std::printf("sphere: multigrid vs direct max |du| %.2e, <= %.1f pressure iterations per solve\n", du, its);
   CHECK(du < 1e-8);
+  CHECK(its <= 35.0);
   CHECK(d.u[0].allFinite());
 }
 

@@ -243,12 +243,12 @@ TEST_CASE("multigrid-preconditioned BiCGStab on hybrid pressure systems agrees w
                          mg.iterations, mg.error_vs_direct, jac.iterations, jac.error_vs_direct);
       CHECK(mg.error_vs_direct < 1e-8);
       CHECK(jac.error_vs_direct < 1e-8);
-      CHECK(mg.iterations * 4 < jac.iterations);
+      CHECK(mg.iterations * 8 < jac.iterations);
       its[k++] = mg.iterations;
     }
     INFO("multigrid iterations " << its[0] << " -> " << its[1]);
     if (cs.hole == 0.0) {  // the Cartesian block alone: bounded and size-independent
-      CHECK(its[1] <= 25);
+      CHECK(its[1] <= 12);
       CHECK(its[1] <= 1.3 * its[0] + 2);
     }
   }

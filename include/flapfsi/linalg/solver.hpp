@@ -37,6 +37,9 @@ struct SolverParams {
   int mg_pre_sweeps = 2;          ///< red-black Gauss–Seidel sweeps before / after
   int mg_post_sweeps = 2;
   int mg_coarse_sweeps = 40;      ///< sweeps on the coarsest level
+  /// Hybrid operators: damped Jacobi sweeps of the assembled rows after each V-cycle.
+  int mg_assembled_sweeps = 2;
+  double mg_assembled_omega = 0.6;
 
   SolverParams& with_type(std::string v) { type = std::move(v); return *this; }
   SolverParams& with_preconditioner(std::string v) { preconditioner = std::move(v); return *this; }
@@ -52,6 +55,7 @@ struct SolverParams {
   SolverParams& with_mg_max_levels(int v) { mg_max_levels = v; return *this; }
   SolverParams& with_mg_sweeps(int pre, int post) { mg_pre_sweeps = pre; mg_post_sweeps = post; return *this; }
   SolverParams& with_mg_coarse_sweeps(int v) { mg_coarse_sweeps = v; return *this; }
+  SolverParams& with_mg_assembled_sweeps(int sweeps, double omega) { mg_assembled_sweeps = sweeps; mg_assembled_omega = omega; return *this; }
 
   /// Throws ConfigError naming the bad field and the valid values.
   void validate() const;

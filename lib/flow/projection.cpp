@@ -126,12 +126,9 @@ std::unique_ptr<linalg::HybridOperator<>> hybrid_pressure_operator(const FlowGri
     if (!is_node[static_cast<std::size_t>(q)]) t.push_back({q, q, 1.0});
   linalg::HybridRows R = linalg::hybrid_from_csr(linalg::csr_from_triplets(m, m, t), L, 1.0);
   R.lattice_weight.assign(static_cast<std::size_t>(nl), 0.0);
-  const linalg::VertexCoeffs c = linalg::vertex_coeffs(L);
   for (Index i = 0; i < n; ++i) {
     const Index q = g.lattice_node[static_cast<std::size_t>(i)];
     if (q < 0) continue;
-    const auto ijk = g.lattice.ijk(q);
-    if (linalg::detail::vertex_fixed(c, static_cast<int>(ijk[0]), static_cast<int>(ijk[1]), static_cast<int>(ijk[2]))) continue;
     double w = -1.0;
     if (g.role[static_cast<std::size_t>(i)] == NodeRole::boundary) {
       const BoundaryCondition& bc = g.conditions[static_cast<std::size_t>(g.boundary_of[static_cast<std::size_t>(i)])];

@@ -1,8 +1,9 @@
 // The hybrid operator (matrix-free lattice Laplacian + assembled rows) and its multigrid
 // preconditioner: the operator equals its assembled form, the row classification of an
-// assembled lattice matrix is right, and multigrid-preconditioned BiCGStab agrees with UMFPACK
-// on flow-like pressure systems (one-sided Neumann box rows, a hole with extra unknowns, a
-// pinned node or a Dirichlet face) in a bounded, nearly size-independent iteration count.
+// assembled lattice matrix is right (with a pinned node that stays assembled), and
+// multigrid-preconditioned BiCGStab agrees with UMFPACK / the exact discrete solution on
+// flow-like pressure systems (one-sided Neumann box rows, a hole with extra unknowns; singular
+// all-Neumann or with a Dirichlet face), size-independently where there is no hole.
 #include "catch.hpp"
 
 #include "linalg_test_util.hpp"
@@ -226,20 +227,20 @@ TEST_CASE("multigrid-preconditioned BiCGStab on hybrid pressure systems agrees w
   struct Case {
     int dim, n_small, n_large;
     double hole;
-    bool dirichlet, pinned;
+    bool dirichlet;
   };
-  // singular all-Neumann systems (as the flow solver's), a Dirichlet face, and a pinned system
-  for (const Case& cs : {Case{3, 17, 33, 0.0, false, false}, Case{2, 65, 257, 0.15, false, false},
-                         Case{3, 17, 33, 0.2, false, false}, Case{3, 17, 33, 0.0, true, false}}) {
+  // singular all-Neumann systems (as the flow solver solves them, unpinned) and a Dirichlet face
+  for (const Case& cs : {Case{3, 17, 33, 0.0, false}, Case{2, 65, 257, 0.15, false},
+                         Case{3, 17, 33, 0.2, false}, Case{3, 17, 33, 0.0, true}}) {
     int its[2];
     int k = 0;
     for (int n : {cs.n_small, cs.n_large}) {
-      const Problem P = make_problem(cs.dim, n, cs.hole, cs.dirichlet, cs.pinned);
+      const Problem P = make_problem(cs.dim, n, cs.hole, cs.dirichlet, /*pinned=*/false);
       const Solved mg = solve(P, "multigrid");
       const Solved jac = solve(P, "jacobi");
       flapfsi::log::info("hybrid {}-D n = {} (holes {}, extras {}, {}): multigrid {} it. (error {:.2e}), "
                          "jacobi {} it. ({:.2e})",
-                         cs.dim, n, P.holes, P.extras, cs.dirichlet ? "Dirichlet x_hi" : (cs.pinned ? "pinned" : "singular"),
+                         cs.dim, n, P.holes, P.extras, cs.dirichlet ? "Dirichlet x_hi" : "singular",
                          mg.iterations, mg.error_vs_direct, jac.iterations, jac.error_vs_direct);
       CHECK(mg.error_vs_direct < 1e-8);
       CHECK(jac.error_vs_direct < 1e-8);

@@ -255,7 +255,8 @@ struct HybridRows {
   HostCsr csr;
   /// Preconditioner weights (one per lattice node), see the file comment; empty: −1 /
   /// stencil_scale on stencil rows, A_L's diagonal / A_ii on CSR rows with off-diagonal
-  /// entries, 0 (Jacobi) on rows that are only a diagonal entry (pinned or Dirichlet nodes).
+  /// entries, 0 (Jacobi) on rows that are only a diagonal entry. Nodes on a Dirichlet face of
+  /// the lattice always get Jacobi.
   std::vector<double> lattice_weight;
 
   Index size() const { return lattice.size() + extra; }
@@ -544,15 +545,17 @@ class HybridMultigrid {
     }
     for (Index i = 0; i < nl; ++i) {
       const auto s = static_cast<std::size_t>(i);
+      // Nodes on a Dirichlet face are identity rows of A_L (correction 0): Jacobi, whatever
+      // weight was given.
+      if (detail::vertex_fixed(c, static_cast<int>(i % c.nx), static_cast<int>((i / c.nx) % c.ny),
+                               static_cast<int>(i / (static_cast<Index>(c.nx) * c.ny))))
+        continue;
       if (!R.lattice_weight.empty()) {
         w[s] = R.lattice_weight[s];
       } else if (R.kind[s] == RowKind::stencil) {
         w[s] = -1.0 / R.stencil_scale;
       } else if (R.kind[s] == RowKind::csr && R.csr.rowptr[s + 1] - R.csr.rowptr[s] > 1) {
-        const auto ijk = std::array<int, 3>{static_cast<int>(i % c.nx), static_cast<int>((i / c.nx) % c.ny),
-                                            static_cast<int>(i / (static_cast<Index>(c.nx) * c.ny))};
-        const double dl = detail::vertex_fixed(c, ijk[0], ijk[1], ijk[2]) ? 1.0 : 2.0 * R.lattice.dim() * c.c;
-        w[s] = dl / diag[s];
+        w[s] = 2.0 * R.lattice.dim() * c.c / diag[s];
       }
     }
     weight_ = copy_to_space<double, typename Space::memory_space>("flapfsi::linalg::hmg_weight", w);
@@ -574,7 +577,9 @@ class HybridMultigrid {
                                              params_.mg_assembled_omega, r, z, delta_);
   }
   int levels() const { return mg_.levels(); }
-  std::size_t memory_bytes() const { return mg_.memory_bytes() + 8 * (weight_.extent(0) + inv_diag_.extent(0)); }
+  std::size_t memory_bytes() const {
+    return mg_.memory_bytes() + 8 * (weight_.extent(0) + inv_diag_.extent(0) + delta_.extent(0));
+  }
 
  private:
   SolverParams params_;

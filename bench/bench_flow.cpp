@@ -10,7 +10,7 @@
 // Prints JSON: {"cases": [{"case", "dim", "nodes", "gfd_nodes", "pressure_solver", "steps",
 // "ns_per_node_step", "projection_iterations_per_step", "pressure_iterations_per_step",
 // "momentum_iterations_per_step", "seconds_per_step", "momentum_fraction",
-// "pressure_fraction", "correct_fraction"}], "target_ns_per_node_step": 400, "note": ...}.
+// "pressure_fraction", "correct_fraction", "rows_in_stencil_runs" (the fraction of stencil rows applied from shared run patterns)}], "target_ns_per_node_step": 400, "note": ...}.
 // Cases: the 2-D cavity (Re 100, 128², cached LU), the 2-D cylinder cloud (Re 100, hybrid,
 // implicit momentum), 3-D cavities (Re 100, BiCGStab pressure with multigrid on the hybrid
 // operator, and with Jacobi on the assembled matrix) and the 3-D sphere (multigrid). The
@@ -75,11 +75,12 @@ std::string run_case(const std::string& name, FlowGrid grid, FlowParams prm, con
       "\"steps\": {}, \"ns_per_node_step\": {:.1f}, \"projection_iterations_per_step\": {:.2f}, "
       "\"pressure_iterations_per_step\": {:.1f}, \"momentum_iterations_per_step\": {:.1f}, "
       "\"seconds_per_step\": {:.4f}, \"momentum_fraction\": {:.3f}, \"pressure_fraction\": {:.3f}, "
-      "\"correct_fraction\": {:.3f}}}",
+      "\"correct_fraction\": {:.3f}, \"rows_in_stencil_runs\": {:.3f}}}",
       name, s.grid().dim, n, gfd, prm.pressure_solver == "direct" ? "umfpack (cached LU)" : prm.krylov.type + "+" + prm.krylov.preconditioner,
       steps, wall / steps / static_cast<double>(n) * 1e9, static_cast<double>(sum.iterations) / steps,
       static_cast<double>(sum.pressure_iterations) / steps, static_cast<double>(sum.momentum_iterations) / steps,
-      wall / steps, sum.seconds_momentum / parts, sum.seconds_pressure / parts, sum.seconds_correct / parts);
+      wall / steps, sum.seconds_momentum / parts, sum.seconds_pressure / parts, sum.seconds_correct / parts,
+      static_cast<double>(s.grid().stencils.rows_in_runs()) / static_cast<double>(n));
 }
 
 BoxSpec cavity(int dim, Index cells) {

@@ -309,6 +309,13 @@ ProjectionSolver::ProjectionSolver(FlowGrid grid, FlowParams params)
     filter_h4_[k] = h2 * h2 * (params_.gfd_filter_local_step ? std::min(1.0, grid_.h_min / std::sqrt(h2)) : 1.0);
   }
   dirichlet_support_ = stencil_support(grid_.stencils, dirichlet_, n);
+  for (Index i : boundary_) {
+    const BoundaryCondition& bc = grid_.conditions[static_cast<std::size_t>(grid_.boundary_of[static_cast<std::size_t>(i)])];
+    boundary_kind_.push_back(bc.type == "no_slip"       ? BoundaryKind::no_slip
+                             : bc.type == "moving_wall" ? BoundaryKind::moving_wall
+                             : bc.velocity_dirichlet()  ? BoundaryKind::velocity
+                                                        : BoundaryKind::zero_gradient);
+  }
   for (int c = 0; c < 3; ++c) state_.u[static_cast<std::size_t>(c)] = VecX::Zero(n);
   state_.p = VecX::Zero(n);
   state_.p_half = VecX::Zero(n);
@@ -466,16 +473,18 @@ void ProjectionSolver::apply_velocity_boundary(std::array<VecX, 3>& u, double t)
   const auto ops = gfd::node_operators(dim);
   // Dirichlet first, then the zero-normal-gradient nodes (which may use Dirichlet values).
   for (int pass = 0; pass < 2; ++pass) {
-    for (Index i : boundary_) {
+    for (std::size_t b = 0; b < boundary_.size(); ++b) {
+      const Index i = boundary_[b];
       const auto si = static_cast<std::size_t>(i);
-      const BoundaryCondition& bc = grid_.conditions[static_cast<std::size_t>(grid_.boundary_of[si])];
-      if (pass == 0 && bc.velocity_dirichlet()) {
+      const BoundaryKind kind = boundary_kind_[b];
+      if (pass == 0 && kind != BoundaryKind::zero_gradient) {
+        const BoundaryCondition& bc = grid_.conditions[static_cast<std::size_t>(grid_.boundary_of[si])];
         Vec3 v = Vec3::Zero();
-        if (bc.type == "no_slip") v = Vec3(ug_[0][i], ug_[1][i], ug_[2][i]);
-        else if (bc.type == "moving_wall") v = bc.velocity;
+        if (kind == BoundaryKind::no_slip) v = Vec3(ug_[0][i], ug_[1][i], ug_[2][i]);
+        else if (kind == BoundaryKind::moving_wall) v = bc.velocity;
         else v = bc.field(grid_.x[si], t);
         for (int c = 0; c < dim; ++c) u[static_cast<std::size_t>(c)][i] = v[c];
-      } else if (pass == 1 && !bc.velocity_dirichlet()) {
+      } else if (pass == 1 && kind == BoundaryKind::zero_gradient) {
         // n·∇u = 0: u_i = −Σ_{j≠i} W_ij u_j / W_ii, W = Σ_c n_c d_c.
         const Index m = grid_.stencils.row_size(i);
         const Index* nb = grid_.stencils.neighbours(i);
@@ -637,8 +646,11 @@ StepReport ProjectionSolver::step() {
   // (4a-c) for the Crank–Nicolson pressure q = (pⁿ + p^{n+1})/2 = p^{n+1/2}, in incremental
   // form q^{n+1/2} = q^{n−1/2} + φ (docs/method.md "Projection method" says why).
   // Explicit part: base = uⁿ + Δt/2 F(uⁿ) − Δt ∇q^{n−1/2} on fluid nodes.
-  VecX diag(n);
-  parallel_rows(n, [&](Index i) { diag[i] = grid_.stencils.weights(i, lap)[0]; });
+  VecX diag;  // ∇²ᵢᵢ, for the point-Jacobi sweeps only
+  if (!implicit_momentum) {
+    diag.resize(n);
+    parallel_rows(n, [&](Index i) { diag[i] = grid_.stencils.weights(i, lap)[0]; });
+  }
   std::array<VecX, 3> base, conv, gpn;
   convective(state_.u, conv);
   for (int a = 0; a < dim; ++a) {
@@ -812,8 +824,9 @@ StepReport ProjectionSolver::step() {
       if (compensate) {
         // (1 + β) L φ^{k+1} = source + β L φ^k (FlowParams::relaxed_implicit_divergence),
         // divided by 1 + β so that the matrix stays L: the fixed point is the same.
+        const VecX lphi = grid_.stencils.apply(lap, phi);  // (the whole product: its runs are cheaper)
         parallel_rows(fluid_, [&](Index i) {
-          rhs[static_cast<std::size_t>(i)] = (div[i] + beta * grid_.stencils.apply(i, lap, phi)) / (1.0 + beta);
+          rhs[static_cast<std::size_t>(i)] = (div[i] + beta * lphi[i]) / (1.0 + beta);
         });
       } else {
         parallel_rows(fluid_, [&](Index i) { rhs[static_cast<std::size_t>(i)] = div[i]; });
@@ -1021,31 +1034,44 @@ int ProjectionSolver::solve_momentum(const std::array<VecX, 3>& ut, const std::a
   apply_velocity_boundary(g, t1);
   // Values of the Picard matrix, in place; velocity rows keep their 1.
   const std::vector<int>& rowptr = M.op->host_csr().rowptr;
+  // By spans of the stencils: the rows of a run share its first row's weights, which then stay
+  // in cache instead of being streamed row by row (the lattice's rows are such runs).
+  const std::vector<gfd::StencilSet::Span> spans = grid_.stencils.spans();
   M.op->refill_values([&](double* values) {
-    parallel_rows(n, [&](Index i) {
-      const auto si = static_cast<std::size_t>(i);
-      if (M.kind[si] == Momentum::velocity) return;
-      const Index m = grid_.stencils.row_size(i);
-      double* out = values + rowptr[si];
-      if (M.kind[si] == Momentum::fluid) {
-        const double* wl = grid_.stencils.weights(i, gfd::Operator::laplacian);
-        double a[3] = {0.0, 0.0, 0.0};
-        const double* wd[3] = {nullptr, nullptr, nullptr};
-        for (int d = 0; d < dim; ++d) {
-          a[d] = ut[static_cast<std::size_t>(d)][i] - ug_[static_cast<std::size_t>(d)][i];
-          wd[d] = grid_.stencils.weights(i, ops[static_cast<std::size_t>(d)]);
+    const auto nspans = static_cast<Index>(spans.size());
+#pragma omp parallel for schedule(dynamic, 16) if (n > 8192)
+    for (Index k = 0; k < nspans; ++k) {
+      const gfd::StencilSet::Span& sp = spans[static_cast<std::size_t>(k)];
+      const double* wl = nullptr;
+      const double* wd[3] = {nullptr, nullptr, nullptr};
+      for (Index i = sp.begin; i < sp.end; ++i) {
+        const auto si = static_cast<std::size_t>(i);
+        if (M.kind[si] != Momentum::fluid) continue;
+        if (!sp.shared || wl == nullptr) {
+          const Index w_row = sp.shared ? sp.begin : i;
+          wl = grid_.stencils.weights(w_row, gfd::Operator::laplacian);
+          for (int d = 0; d < dim; ++d) wd[d] = grid_.stencils.weights(w_row, ops[static_cast<std::size_t>(d)]);
         }
+        const Index m = grid_.stencils.row_size(i);
+        double* out = values + rowptr[si];
+        double a[3] = {0.0, 0.0, 0.0};
+        for (int d = 0; d < dim; ++d) a[d] = ut[static_cast<std::size_t>(d)][i] - ug_[static_cast<std::size_t>(d)][i];
         for (Index j = 0; j < m; ++j) {
           double c = nu * wl[j];
           for (int d = 0; d < dim; ++d) c -= a[d] * wd[d][j];
           out[j] = (j == 0 ? 1.0 : 0.0) - 0.5 * dt * c;
         }
-      } else {
-        for (Index j = 0; j < m; ++j) out[j] = 0.0;
-        for (int d = 0; d < dim; ++d) {
-          const double* w = grid_.stencils.weights(i, ops[static_cast<std::size_t>(d)]);
-          for (Index j = 0; j < m; ++j) out[j] += grid_.normal[si][d] * w[j];
-        }
+      }
+    }
+    parallel_rows(boundary_, [&](Index i) {  // zero-gradient rows: n·∇
+      const auto si = static_cast<std::size_t>(i);
+      if (M.kind[si] != Momentum::zero_gradient) return;
+      const Index m = grid_.stencils.row_size(i);
+      double* out = values + rowptr[si];
+      for (Index j = 0; j < m; ++j) out[j] = 0.0;
+      for (int d = 0; d < dim; ++d) {
+        const double* w = grid_.stencils.weights(i, ops[static_cast<std::size_t>(d)]);
+        for (Index j = 0; j < m; ++j) out[j] += grid_.normal[si][d] * w[j];
       }
     });
   });

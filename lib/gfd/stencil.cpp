@@ -4,6 +4,7 @@
 #include "flapfsi/core/error.hpp"
 
 #include <algorithm>
+#include <cstring>
 
 namespace flapfsi::gfd {
 
@@ -29,10 +30,29 @@ std::vector<Operator> point_operators(int dim) {
   return ops;
 }
 
+namespace {
+// out[r] = Σ_j w[j] f[r + off[j]] for the rows of one run, j in order (as the row-by-row sum).
+template <int M>
+void apply_run(Index begin, Index end, const Index* off, const double* w, const double* f, double* out) {
+  Index o[M];
+  double c[M];
+  for (int j = 0; j < M; ++j) {
+    o[j] = off[j];
+    c[j] = w[j];
+  }
+  for (Index r = begin; r < end; ++r) {
+    double s = 0.0;
+    for (int j = 0; j < M; ++j) s += c[j] * f[r + o[j]];
+    out[r] = s;
+  }
+}
+}  // namespace
+
 StencilSet::StencilSet(int dim) : dim_(dim) {
   FLAPFSI_CHECK(dim == 2 || dim == 3, ConfigError,
                 "StencilSet: dimension must be 2 or 3, got {}", dim);
   weights_.resize(node_operators(dim).size());
+  pattern_weights_.resize(weights_.size());
 }
 
 int StencilSet::op_slot(Operator op) const {
@@ -71,7 +91,106 @@ const double* StencilSet::weights(Index row, Operator op) const {
 }
 
 double* StencilSet::mutable_weights(Index row, Operator op) {
-  return const_cast<double*>(static_cast<const StencilSet&>(*this).weights(row, op));
+  double* w = const_cast<double*>(static_cast<const StencilSet&>(*this).weights(row, op));
+  // The row leaves its run: [begin, row) and [row + 1, end) keep the pattern, the row alone
+  // is applied from its own weights.
+  auto it = std::upper_bound(segments_.begin(), segments_.end(), row,
+                             [](Index r, const Segment& s) { return r < s.begin; });
+  --it;
+  if (it->pattern >= 0) {
+    const Segment s = *it;
+    std::vector<Segment> pieces;
+    if (row > s.begin) pieces.push_back({s.begin, row, s.pattern, s.size});
+    pieces.push_back({row, row + 1, -1, s.size});
+    if (row + 1 < s.end) pieces.push_back({row + 1, s.end, s.pattern, s.size});
+    it = segments_.erase(it);
+    segments_.insert(it, pieces.begin(), pieces.end());
+  }
+  return w;
+}
+
+bool StencilSet::same_pattern(Index a, Index b) const {
+  const Index m = row_size(a);
+  if (row_size(b) != m) return false;
+  const Index* ca = neighbours(a);
+  const Index* cb = neighbours(b);
+  for (Index j = 0; j < m; ++j)
+    if (ca[j] - a != cb[j] - b) return false;
+  const auto oa = static_cast<std::size_t>(offsets_[static_cast<std::size_t>(a)]);
+  const auto ob = static_cast<std::size_t>(offsets_[static_cast<std::size_t>(b)]);
+  for (const auto& w : weights_)  // bitwise: the run's sums must be the rows' own
+    if (std::memcmp(w.data() + oa, w.data() + ob, static_cast<std::size_t>(m) * sizeof(double)) != 0) return false;
+  return true;
+}
+
+bool StencilSet::matches(Index row, const Segment& s) const {
+  if (row_size(row) != s.size) return false;
+  const Index* c = neighbours(row);
+  const auto p = static_cast<std::size_t>(s.pattern);
+  for (Index j = 0; j < s.size; ++j)
+    if (c[j] - row != pattern_offsets_[p + static_cast<std::size_t>(j)]) return false;
+  const auto o = static_cast<std::size_t>(offsets_[static_cast<std::size_t>(row)]);
+  for (std::size_t k = 0; k < weights_.size(); ++k)
+    if (std::memcmp(weights_[k].data() + o, pattern_weights_[k].data() + p,
+                    static_cast<std::size_t>(s.size) * sizeof(double)) != 0)
+      return false;
+  return true;
+}
+
+namespace {
+// Segment lengths are capped so that apply's threads share the rows evenly.
+constexpr Index kMaxRunRows = 1024;
+constexpr Index kMaxOwnRows = 256;
+}  // namespace
+
+void StencilSet::index_row(Index row) {
+  const Index m = row_size(row);
+  if (!segments_.empty()) {
+    Segment& last = segments_.back();
+    if (last.pattern >= 0 && matches(row, last)) {
+      if (last.end - last.begin < kMaxRunRows) ++last.end;
+      else segments_.push_back({row, row + 1, last.pattern, m});  // the same run, a new piece
+      return;
+    }
+    if (last.pattern < 0 && row >= 1 && same_pattern(row - 1, row)) {  // last ends at row
+      // rows row − 1 and row start a run with row − 1's pattern
+      if (--last.end == last.begin) segments_.pop_back();
+      const Index a = row - 1;
+      const Index p = static_cast<Index>(pattern_offsets_.size());
+      const Index* c = neighbours(a);
+      for (Index j = 0; j < m; ++j) pattern_offsets_.push_back(c[j] - a);
+      const auto o = static_cast<std::size_t>(offsets_[static_cast<std::size_t>(a)]);
+      for (std::size_t k = 0; k < weights_.size(); ++k)
+        pattern_weights_[k].insert(pattern_weights_[k].end(), weights_[k].begin() + static_cast<std::ptrdiff_t>(o),
+                                   weights_[k].begin() + static_cast<std::ptrdiff_t>(o) + m);
+      segments_.push_back({a, row + 1, p, m});
+      return;
+    }
+    if (last.pattern < 0 && last.end - last.begin < kMaxOwnRows) {
+      ++last.end;
+      return;
+    }
+  }
+  segments_.push_back({row, row + 1, -1, m});
+}
+
+Index StencilSet::run_count() const {
+  // (pieces of one run split by the length cap or by mutable_weights count separately)
+  return static_cast<Index>(std::count_if(segments_.begin(), segments_.end(), [](const Segment& s) { return s.pattern >= 0; }));
+}
+
+std::vector<StencilSet::Span> StencilSet::spans() const {
+  std::vector<Span> out;
+  out.reserve(segments_.size());
+  for (const Segment& s : segments_) out.push_back({s.begin, s.end, s.pattern >= 0});
+  return out;
+}
+
+Index StencilSet::rows_in_runs() const {
+  Index n = 0;
+  for (const Segment& s : segments_)
+    if (s.pattern >= 0) n += s.end - s.begin;
+  return n;
 }
 
 std::vector<StencilEntry> StencilSet::row_entries(Index row, Operator op) const {
@@ -103,17 +222,40 @@ VecX StencilSet::apply(Operator op, const VecX& f) const {
                 "StencilSet::apply: a {}-D node stencil has no '{}' operator", dim_,
                 to_string(op));
   const std::vector<double>& w = weights_[static_cast<std::size_t>(slot)];
+  const std::vector<double>& pw = pattern_weights_[static_cast<std::size_t>(slot)];
   VecX out(rows());
-  // Rows are independent: OpenMP threads over rows (the flow solver's convective, viscous,
-  // gradient and divergence terms all come through here).
+  const double* fp = f.data();
+  double* op_out = out.data();
+  // Rows are independent: OpenMP threads over segments (the flow solver's convective,
+  // viscous, gradient and divergence terms all come through here). A run's rows read only
+  // the field: the pattern's offsets and weights stay in cache, and with the pattern's size
+  // known at compile time the loop over the run's rows vectorises.
+  const auto nseg = static_cast<Index>(segments_.size());
   const Index nrows = rows();
-#pragma omp parallel for schedule(static) if (nrows > 8192)
-  for (Index r = 0; r < nrows; ++r) {
-    double s = 0.0;
-    for (Index j = offsets_[static_cast<std::size_t>(r)]; j < offsets_[static_cast<std::size_t>(r) + 1]; ++j) {
-      s += w[static_cast<std::size_t>(j)] * f[cols_[static_cast<std::size_t>(j)]];
+#pragma omp parallel for schedule(dynamic, 16) if (nrows > 8192)
+  for (Index k = 0; k < nseg; ++k) {
+    const Segment& g = segments_[static_cast<std::size_t>(k)];
+    if (g.pattern < 0) {
+      for (Index r = g.begin; r < g.end; ++r) {
+        double s = 0.0;
+        for (Index j = offsets_[static_cast<std::size_t>(r)]; j < offsets_[static_cast<std::size_t>(r) + 1]; ++j)
+          s += w[static_cast<std::size_t>(j)] * fp[cols_[static_cast<std::size_t>(j)]];
+        op_out[r] = s;
+      }
+      continue;
     }
-    out[r] = s;
+    const Index* off = pattern_offsets_.data() + g.pattern;
+    const double* pwk = pw.data() + g.pattern;
+    switch (g.size) {
+      case 5: apply_run<5>(g.begin, g.end, off, pwk, fp, op_out); break;
+      case 7: apply_run<7>(g.begin, g.end, off, pwk, fp, op_out); break;
+      default:
+        for (Index r = g.begin; r < g.end; ++r) {
+          double s = 0.0;
+          for (Index j = 0; j < g.size; ++j) s += pwk[j] * fp[r + off[j]];
+          op_out[r] = s;
+        }
+    }
   }
   return out;
 }
@@ -138,6 +280,7 @@ void StencilSet::add_row(Index node, const std::vector<Index>& neighbours, const
   }
   offsets_.push_back(static_cast<Index>(cols_.size()));
   condition_.push_back(condition);
+  index_row(rows() - 1);
 }
 
 void StencilSet::add_row(Index node, const Index* neighbours, Index n, const double* weights,
@@ -156,6 +299,7 @@ void StencilSet::add_row(Index node, const Index* neighbours, Index n, const dou
   }
   offsets_.push_back(static_cast<Index>(cols_.size()));
   condition_.push_back(condition);
+  index_row(rows() - 1);
 }
 
 void StencilSet::append(const StencilSet& other) {
@@ -167,9 +311,11 @@ void StencilSet::append(const StencilSet& other) {
   for (std::size_t o = 0; o < weights_.size(); ++o) {
     weights_[o].insert(weights_[o].end(), other.weights_[o].begin(), other.weights_[o].end());
   }
+  const Index first = rows() - other.rows();
   for (std::size_t r = 1; r < other.offsets_.size(); ++r) offsets_.push_back(base + other.offsets_[r]);
   condition_.insert(condition_.end(), other.condition_.begin(), other.condition_.end());
   max_col_ = std::max(max_col_, other.max_col_);
+  for (Index r = first; r < rows(); ++r) index_row(r);
 }
 
 void StencilSet::reserve(Index rows, Index entries) {
@@ -215,6 +361,7 @@ StencilSet StencilSet::subset(const std::vector<Index>& rows, const std::vector<
     }
     out.offsets_.push_back(static_cast<Index>(out.cols_.size()));
     out.condition_.push_back(condition_[rs]);
+    out.index_row(out.rows() - 1);
   }
   return out;
 }
@@ -223,6 +370,8 @@ std::size_t StencilSet::memory_bytes() const {
   std::size_t b = nodes_.capacity() * sizeof(Index) + offsets_.capacity() * sizeof(Index) +
                   cols_.capacity() * sizeof(Index) + condition_.capacity() * sizeof(double);
   for (const auto& w : weights_) b += w.capacity() * sizeof(double);
+  b += segments_.capacity() * sizeof(Segment) + pattern_offsets_.capacity() * sizeof(Index);
+  for (const auto& w : pattern_weights_) b += w.capacity() * sizeof(double);
   return b;
 }
 

@@ -76,3 +76,65 @@ TEST_CASE("lattice_difference_stencils: second order on the boundary rows, and i
   CartesianLattice ok = lattice(2, 5, 0.1);
   CHECK_THROWS_AS(lattice_difference_stencils(ok, {25}), ConfigError);
 }
+
+TEST_CASE("runs of equal rows: applied from a shared pattern, bitwise as row by row") {
+  // A lattice's interior rows along each line share one pattern (neighbour offsets from the row
+  // and weights); StencilSet::apply reads the pattern instead of each row's indices and weights.
+  // Every row's sum keeps its terms' order, so the products must agree bitwise.
+  for (int dim : {2, 3}) {
+    const Index n = 9;
+    const CartesianLattice lat = lattice(dim, n, 0.1);
+    StencilSet set = lattice_difference_stencils(lat, all(lat));
+    const Index interior = dim == 3 ? (n - 2) * (n - 2) * (n - 2) : (n - 2) * (n - 2);
+    const Index lines = dim == 3 ? (n - 2) * (n - 2) : n - 2;
+    CHECK(set.rows_in_runs() >= interior);
+    CHECK(set.run_count() >= lines);
+    CHECK(set.rows_in_runs() < set.rows());  // the x-faces' rows differ from their neighbours
+    VecX f(set.rows());
+    for (Index i = 0; i < f.size(); ++i) f[i] = std::sin(0.7 * static_cast<double>(i)) + 1e-3 * static_cast<double>(i % 13);
+    auto bitwise_rows = [&](const StencilSet& s, const VecX& g) {
+      Index differ = 0;
+      for (Operator op : node_operators(dim)) {
+        const VecX all_rows = s.apply(op, g);
+        for (Index r = 0; r < s.rows(); ++r)
+          if (all_rows[r] != s.apply(r, op, g)) ++differ;
+      }
+      return differ;
+    };
+    CHECK(bitwise_rows(set, f) == 0);
+    // A row changed in place leaves its run and is applied from its new weights.
+    const Index mid = dim == 3 ? lat.index(4, 4, 4) : lat.index(4, 4);
+    const Index before = set.rows_in_runs();
+    set.mutable_weights(mid, Operator::laplacian)[0] *= 2.0;
+    CHECK(set.rows_in_runs() == before - 1);
+    CHECK(bitwise_rows(set, f) == 0);
+    CHECK(set.apply(Operator::laplacian, f)[mid] == set.apply(mid, Operator::laplacian, f));
+    CHECK(set.apply(Operator::laplacian, f)[mid] != lattice_difference_stencils(lat, {mid}).apply(0, Operator::laplacian, f));
+    // Appended and subset rows are filed into runs again, with their new row numbers.
+    StencilSet twice = set;
+    twice.append(set);
+    CHECK(twice.rows_in_runs() == 2 * set.rows_in_runs());
+    VecX f2(twice.rows());
+    f2 << f, f;
+    CHECK(bitwise_rows(twice, f2) == 0);
+    std::vector<Index> first_half;
+    for (Index r = 0; r < set.rows() / 2; ++r) first_half.push_back(r);
+    const StencilSet half = set.subset(first_half);
+    CHECK(half.rows_in_runs() > 0);
+    const VecX half_dx = half.apply(Operator::dx, f);
+    Index differ = 0;
+    for (Index r = 0; r < half.rows(); ++r) differ += half_dx[r] != set.apply(r, Operator::dx, f) ? 1 : 0;
+    CHECK(differ == 0);
+  }
+  // Long runs come in pieces of at most 1024 rows (for the threads), with the same results.
+  CartesianLattice lat = lattice(2, 4, 0.01);
+  lat.n = {1100, 4, 1};
+  const StencilSet wide = lattice_difference_stencils(lat, all(lat));
+  CHECK(wide.run_count() >= 2 * 2);  // the two interior lines: 1098 rows each, two pieces
+  const VecX f = VecX::LinSpaced(wide.rows(), -1.0, 2.0).array().sin();
+  const VecX lap = wide.apply(Operator::laplacian, f);
+  Index differ = 0;
+  for (Index r = 0; r < wide.rows(); ++r) differ += lap[r] != wide.apply(r, Operator::laplacian, f) ? 1 : 0;
+  CHECK(differ == 0);
+  for (const StencilSet::Span& sp : wide.spans()) CHECK(sp.end - sp.begin <= 1024);
+}

@@ -231,6 +231,43 @@ TEST_CASE("a solver object reused across sizes and operators gives a fresh solve
     }
 }
 
+TEST_CASE("Jacobi keeps its set-up while the matrix values stay and redoes it after a refill") {
+  // CsrMatrix::refill_values gives the matrix a new values_id: a reused solver must then
+  // precondition with the new diagonal, exactly as a fresh one (a stale diagonal changes the
+  // iterates, so bitwise agreement fails).
+  const HostCsr base = StencilOperator<Space>(StencilGrid::cube(10, 3, Boundary::dirichlet)).to_host_csr();
+  CsrMatrix<Space> A(base);
+  const std::uint64_t id0 = A.values_id();
+  CHECK(id0 != 0);
+  const std::vector<double> b = make_rhs(A.rows());
+  const SolverParams p = SolverParams{}.with_type("bicgstab").with_preconditioner("jacobi").with_rtol(1e-10);
+  auto s = make_solver<Space>(p);
+  auto solve = [&](LinearSolver<Space>& solver, const CsrMatrix<Space>& M) {
+    auto bv = to_view<Space>(b);
+    auto xv = to_view<Space>(std::vector<double>(b.size(), 0.0));
+    const SolveResult r = solver.solve(M, bv, xv);
+    CHECK(r.converged);
+    return std::make_pair(r.iterations, to_host(xv));
+  };
+  const auto first = solve(*s, A);
+  CHECK(solve(*s, A) == first);  // the kept set-up: the same solve
+  CHECK(A.values_id() == id0);
+  // rows scaled unevenly: a new diagonal
+  A.refill_values([&](double* v) {
+    for (Index i = 0; i < A.rows(); ++i)
+      for (int k = base.rowptr[static_cast<std::size_t>(i)]; k < base.rowptr[static_cast<std::size_t>(i) + 1]; ++k)
+        v[k] = base.values[static_cast<std::size_t>(k)] * (1.0 + 0.5 * static_cast<double>(i % 7)) +
+               (base.colind[static_cast<std::size_t>(k)] == i ? 3.0 : 0.0);
+  });
+  CHECK(A.values_id() != id0);
+  const auto reused = solve(*s, A);
+  auto fresh_solver = make_solver<Space>(p);
+  const auto fresh = solve(*fresh_solver, A);
+  CHECK(reused.first == fresh.first);
+  CHECK(reused.second == fresh.second);
+  CHECK(reused.second != first.second);
+}
+
 TEST_CASE("breakdowns and non-finite input raise NumericalError, not NaN") {
   // skew-symmetric: (r0, A r0) = 0, so BiCGStab's (rhat, v) and CG's p.Ap vanish at once
   const CsrMatrix<Space> S(4, {{0, 1, 1.0}, {1, 0, -1.0}, {2, 3, 2.0}, {3, 2, -2.0}});

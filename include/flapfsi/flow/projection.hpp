@@ -251,6 +251,10 @@ class ProjectionSolver {
   /// rotational viscous term) read: the sorted union of those rows' neighbours.
   std::vector<Index> filter_support_, dirichlet_support_;
   std::vector<double> filter_h4_;  ///< per gfd_fluid_ row: hᵢ⁴ (× h_min/hᵢ with gfd_filter_local_step)
+  /// Per boundary_ row: its condition's kind (apply_velocity_boundary runs several times per
+  /// iteration; the condition's type is a string).
+  enum class BoundaryKind : char { no_slip, moving_wall, velocity, zero_gradient };
+  std::vector<BoundaryKind> boundary_kind_;
 };
 
 }  // namespace flapfsi::flow

@@ -52,7 +52,8 @@ class StencilSet {
   const Index* neighbours(Index row) const;
   /// Pointer to the row's weights for op, aligned with neighbours(row).
   const double* weights(Index row, Operator op) const;
-  /// The row's weights for op, writable (for updates in place, e.g. rotate_stencils).
+  /// The row's weights for op, writable (for updates in place, e.g. rotate_stencils). The row
+  /// leaves its run, if it was in one: apply then reads its own weights.
   double* mutable_weights(Index row, Operator op);
   /// The row as (neighbour, weight) pairs for op.
   std::vector<StencilEntry> row_entries(Index row, Operator op) const;
@@ -61,10 +62,29 @@ class StencilSet {
 
   /// (op f) at node(row) for a field f indexed by node.
   double apply(Index row, Operator op, const VecX& f) const;
-  /// (op f) at every row's node; the result has rows() entries.
+  /// (op f) at every row's node; the result has rows() entries. Runs of consecutive rows that
+  /// share one pattern (run_count()) are applied from the pattern, without reading their
+  /// indices and weights; every row's sum is formed term by term in the same order as
+  /// apply(row, op, f), so the result is bitwise the same.
   VecX apply(Operator op, const VecX& f) const;
+  /// Number of runs: sequences of at least two consecutive rows r with the same neighbour
+  /// offsets (neighbours(r)[j] − r) and bitwise the same weights for every operator (the
+  /// interior rows of a Cartesian lattice along each lattice line), in pieces of at most 1024
+  /// rows.
+  Index run_count() const;
+  /// Rows that lie in runs.
+  Index rows_in_runs() const;
+  /// Rows [begin, end), in order and covering every row: a `shared` span is a run (each of its
+  /// rows has the first row's neighbour offsets and, bitwise, its weights, so a loop over the
+  /// span may read weights(begin, op) for all of them), the others rows of their own.
+  struct Span {
+    Index begin = 0, end = 0;
+    bool shared = false;
+  };
+  std::vector<Span> spans() const;
 
-  /// Appends a row. `weights` has one row per operator in node_operators(dim()) order and
+  /// Appends a row (and extends or starts a run when it repeats the previous row's pattern).
+  /// `weights` has one row per operator in node_operators(dim()) order and
   /// one column per neighbour.
   void add_row(Index node, const std::vector<Index>& neighbours, const MatX& weights,
                double condition);
@@ -84,6 +104,17 @@ class StencilSet {
 
  private:
   int op_slot(Operator op) const;  // -1 when absent
+  // Rows [begin, end) applied one by one (pattern < 0) or from a shared pattern: `size`
+  // neighbour offsets from the row at pattern_offsets_[pattern ...], and per operator `size`
+  // weights at pattern_weights_[op][pattern ...].
+  struct Segment {
+    Index begin = 0, end = 0;
+    Index pattern = -1;
+    Index size = 0;
+  };
+  void index_row(Index row);  // files the row just appended into segments_
+  bool same_pattern(Index a, Index b) const;
+  bool matches(Index row, const Segment& s) const;
 
   int dim_;
   std::vector<Index> nodes_;
@@ -92,6 +123,9 @@ class StencilSet {
   std::vector<std::vector<double>> weights_;  // one array per node operator
   std::vector<double> condition_;
   Index max_col_ = -1;
+  std::vector<Segment> segments_;  // cover rows 0 .. rows() − 1 in order
+  std::vector<Index> pattern_offsets_;
+  std::vector<std::vector<double>> pattern_weights_;  // one array per node operator
 };
 
 }  // namespace flapfsi::gfd

@@ -60,6 +60,7 @@ class CsrMatrix final : public LinearOperator<Space> {
     rowptr_ = copy_to_space<int, memory_space>("flapfsi::linalg::csr_rowptr", host_.rowptr);
     colind_ = copy_to_space<int, memory_space>("flapfsi::linalg::csr_colind", host_.colind);
     values_ = copy_to_space<double, memory_space>("flapfsi::linalg::csr_values", host_.values);
+    values_id_ = detail::next_operator_id();
   }
 
   Index rows() const override { return host_.rows; }
@@ -92,13 +93,16 @@ class CsrMatrix final : public LinearOperator<Space> {
     Kokkos::View<const double*, Kokkos::HostSpace, Kokkos::MemoryTraits<Kokkos::Unmanaged>> src(
         host_.values.data(), host_.values.size());
     Kokkos::deep_copy(values_, src);
+    values_id_ = detail::next_operator_id();
   }
+  std::uint64_t values_id() const override { return values_id_; }
 
  private:
   HostCsr host_;
   Kokkos::View<const int*, memory_space> rowptr_;
   Kokkos::View<const int*, memory_space> colind_;
   Kokkos::View<double*, memory_space> values_;
+  std::uint64_t values_id_ = 0;
 };
 
 }  // namespace flapfsi::linalg

@@ -249,7 +249,6 @@ void hybrid_csr_apply(const Kokkos::View<const int*, typename Space::memory_spac
       });
 }
 
-std::uint64_t next_operator_id();
 }  // namespace detail
 
 /// The rows of a HybridOperator as given on the host.
@@ -324,6 +323,7 @@ class HybridOperator final : public LinearOperator<Space> {
   const HybridRows& host_rows() const { return rows_; }
   /// Distinguishes operators for preconditioner caching (unique per construction).
   std::uint64_t id() const { return id_; }
+  std::uint64_t values_id() const override { return id_; }
   Index assembled_rows() const { return csr_rows_; }
   /// The assembled rows in compact CSR (row k is unknown assembled_row_of()(k)).
   Kokkos::View<const int*, memory_space> assembled_row_of() const { return row_of_; }

@@ -5,6 +5,7 @@
 #include "flapfsi/core/types.hpp"
 #include "flapfsi/linalg/vector.hpp"
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -58,6 +59,15 @@ class LinearOperator {
   /// (e.g. the all-Neumann Laplacian); solvers can then project.
   virtual bool has_constant_null_space() const { return false; }
   virtual std::string describe() const = 0;
+  /// An identifier of the operator's current values, unique among operators and new whenever
+  /// they change; 0 when the operator does not track them. Preconditioners keep their set-up
+  /// while it stays the same (the flow solver's momentum matrix serves three solves per refill).
+  virtual std::uint64_t values_id() const { return 0; }
 };
+
+namespace detail {
+/// A process-wide unique, non-zero identifier (LinearOperator::values_id).
+std::uint64_t next_operator_id();
+}  // namespace detail
 
 }  // namespace flapfsi::linalg

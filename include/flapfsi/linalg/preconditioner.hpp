@@ -24,6 +24,8 @@ class JacobiPreconditioner final : public Preconditioner<Space> {
  public:
   void setup(const LinearOperator<Space>& A) override {
     const Index n = A.rows();
+    // the same values as at the last set-up: the inverse diagonal stands
+    if (A.values_id() != 0 && A.values_id() == built_for_ && inv_diag_.extent(0) == static_cast<size_t>(n)) return;
     Vector<Space> d("flapfsi::linalg::jacobi_diag", static_cast<size_t>(n));
     A.diagonal(d);
     int bad = -1;
@@ -44,6 +46,7 @@ class JacobiPreconditioner final : public Preconditioner<Space> {
                   "or non-finite diagonal entry; use preconditioner \"none\" or fix the matrix",
                   bad);
     inv_diag_ = d;
+    built_for_ = A.values_id();
   }
   void apply(const Vector<Space>& r, const Vector<Space>& z) const override {
     multiply<Space>(inv_diag_, r, z);
@@ -52,6 +55,7 @@ class JacobiPreconditioner final : public Preconditioner<Space> {
 
  private:
   Vector<Space> inv_diag_;
+  std::uint64_t built_for_ = 0;
 };
 
 }  // namespace flapfsi::linalg

@@ -468,6 +468,18 @@ void ProjectionSolver::fail(const std::string& reason, const std::string& what, 
                        __FILE__, __LINE__, reason);
 }
 
+Vec3 ProjectionSolver::boundary_velocity(std::size_t b, double t) const {
+  const Index i = boundary_[b];
+  const auto si = static_cast<std::size_t>(i);
+  switch (boundary_kind_[b]) {
+    case BoundaryKind::no_slip: return Vec3(ug_[0][i], ug_[1][i], ug_[2][i]);
+    case BoundaryKind::moving_wall: return grid_.conditions[static_cast<std::size_t>(grid_.boundary_of[si])].velocity;
+    case BoundaryKind::velocity: return grid_.conditions[static_cast<std::size_t>(grid_.boundary_of[si])].field(grid_.x[si], t);
+    case BoundaryKind::zero_gradient: break;
+  }
+  FLAPFSI_THROW(InternalError, "flow: boundary node {} has no velocity value (zero-gradient condition)", i);
+}
+
 void ProjectionSolver::apply_velocity_boundary(std::array<VecX, 3>& u, double t) const {
   const int dim = grid_.dim;
   const auto ops = gfd::node_operators(dim);
@@ -478,11 +490,7 @@ void ProjectionSolver::apply_velocity_boundary(std::array<VecX, 3>& u, double t)
       const auto si = static_cast<std::size_t>(i);
       const BoundaryKind kind = boundary_kind_[b];
       if (pass == 0 && kind != BoundaryKind::zero_gradient) {
-        const BoundaryCondition& bc = grid_.conditions[static_cast<std::size_t>(grid_.boundary_of[si])];
-        Vec3 v = Vec3::Zero();
-        if (kind == BoundaryKind::no_slip) v = Vec3(ug_[0][i], ug_[1][i], ug_[2][i]);
-        else if (kind == BoundaryKind::moving_wall) v = bc.velocity;
-        else v = bc.field(grid_.x[si], t);
+        const Vec3 v = boundary_velocity(b, t);
         for (int c = 0; c < dim; ++c) u[static_cast<std::size_t>(c)][i] = v[c];
       } else if (pass == 1 && kind == BoundaryKind::zero_gradient) {
         // n·∇u = 0: u_i = −Σ_{j≠i} W_ij u_j / W_ii, W = Σ_c n_c d_c.
@@ -715,23 +723,28 @@ StepReport ProjectionSolver::step() {
   bool gp_ready = false;  // ∇φ of the current φ, kept from the last correction
   double previous_change = 0.0;  // the last iteration's max|Δu|, velocity units (momentum_forcing)
   VecX source_term(n);    // the field whose divergence is the Poisson source (one component)
+  std::array<VecX, 3> filtered;  // see below
   for (int it = 0; it < params_.max_iterations; ++it) {
     auto t0 = Clock::now();
     if (!gp_ready)
       for (int a = 0; a < dim; ++a) gp[static_cast<std::size_t>(a)] = grid_.stencils.apply(ops[static_cast<std::size_t>(a)], phi);
     // STEP 1: point-Jacobi sweeps of the Crank–Nicolson momentum equation.
-    std::array<VecX, 3> ut = u;
-    std::array<VecX, 3> filtered;  // base + the filter's half at the iterate
-    if (filtering) {
-      filtered = base;
-      for (int a = 0; a < dim; ++a) subtract_filter(u[static_cast<std::size_t>(a)], 0.5, filtered[static_cast<std::size_t>(a)]);
+    std::array<VecX, 3> ut;  // the point-Jacobi sweeps' iterate
+    if (!implicit_momentum) ut = u;
+    if (filtering) {  // filtered = base + the filter's half at the iterate (it differs on the GFD rows only)
+      if (it == 0) filtered = base;
+      for (int a = 0; a < dim; ++a) {
+        const auto sa = static_cast<std::size_t>(a);
+        if (it > 0) parallel_rows(gfd_fluid_, [&](Index i) { filtered[sa][i] = base[sa][i]; });
+        subtract_filter(u[sa], 0.5, filtered[sa]);
+      }
     }
     const std::array<VecX, 3>& base_k = filtering ? filtered : base;
     int iteration_pressure = 0, iteration_momentum = 0;
     // The previous iteration's max|Δu| (the first: the last step's first), for the forcings.
     const double last_change = it == 0 ? first_change_ : previous_change;
     if (implicit_momentum) {
-      iteration_momentum = solve_momentum(ut, base_k, gp, t1, ustar, params_.momentum_forcing * last_change);
+      iteration_momentum = solve_momentum(u, base_k, gp, t1, ustar, params_.momentum_forcing * last_change);
       rep.momentum_iterations += iteration_momentum;
       // The filter's iterate half taken implicitly on the GFD rows (FlowParams::gfd_filter_sweeps):
       // w = v − ½α h⁴∇⁴(w − u^k), Richardson from w = v; zero correction at the fixed point.
@@ -751,7 +764,6 @@ StepReport ProjectionSolver::step() {
           parallel_rows(gfd_fluid_, [&](Index i) { ustar[sa][i] = u[sa][i] + d[i]; });
         }
       }
-      for (int a = 0; a < dim; ++a) ut[static_cast<std::size_t>(a)] = ustar[static_cast<std::size_t>(a)];
       // ustar now holds v = u^{n+1} candidate; u* = v + Δt ∇φ on fluid and velocity-boundary nodes.
       for (int a = 0; a < dim; ++a) {
         const auto sa = static_cast<std::size_t>(a);
@@ -1030,8 +1042,9 @@ int ProjectionSolver::solve_momentum(const std::array<VecX, 3>& ut, const std::a
   }
   Momentum& M = *momentum_;
   if (M.solver->params().atol != atol) M.solver->set_tolerances(params_.momentum_rtol, atol);
-  std::array<VecX, 3> g = ut;
-  apply_velocity_boundary(g, t1);
+  std::vector<Vec3> g(boundary_.size(), Vec3::Zero());  // the velocity rows' values at t1
+  for (std::size_t b = 0; b < boundary_.size(); ++b)
+    if (boundary_kind_[b] != BoundaryKind::zero_gradient) g[b] = boundary_velocity(b, t1);
   // Values of the Picard matrix, in place; velocity rows keep their 1.
   const std::vector<int>& rowptr = M.op->host_csr().rowptr;
   // By spans of the stencils: the rows of a run share its first row's weights, which then stay
@@ -1081,10 +1094,11 @@ int ProjectionSolver::solve_momentum(const std::array<VecX, 3>& ut, const std::a
   for (int a = 0; a < dim; ++a) {
     const auto sa = static_cast<std::size_t>(a);
     parallel_rows(n, [&](Index i) {
-      const char k = M.kind[static_cast<std::size_t>(i)];
-      bh(i) = k == Momentum::fluid ? base[sa][i] - dt * gp[sa][i] : (k == Momentum::velocity ? g[sa][i] : 0.0);
+      bh(i) = M.kind[static_cast<std::size_t>(i)] == Momentum::fluid ? base[sa][i] - dt * gp[sa][i] : 0.0;
       xh(i) = ut[sa][i];
     });
+    for (std::size_t b = 0; b < boundary_.size(); ++b)
+      if (boundary_kind_[b] != BoundaryKind::zero_gradient) bh(boundary_[b]) = g[b][a];
     Kokkos::deep_copy(M.b, bh);
     Kokkos::deep_copy(M.x, xh);
     linalg::SolveResult r;

@@ -220,6 +220,8 @@ class ProjectionSolver {
   struct Pressure;
   struct Momentum;
   void apply_velocity_boundary(std::array<VecX, 3>& u, double t) const;
+  /// The velocity boundary_[b] has at t (InternalError for a zero-gradient node).
+  Vec3 boundary_velocity(std::size_t b, double t) const;
   /// u ← u − G L⁻¹ D u with homogeneous boundary data, then the boundary values at t;
   /// returns the pressure iterations (FlowParams::project_initial).
   int project(std::array<VecX, 3>& u, double t);

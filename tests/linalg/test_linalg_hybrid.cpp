@@ -275,3 +275,67 @@ TEST_CASE("multigrid-preconditioned BiCGStab on hybrid pressure systems agrees w
     }
   }
 }
+
+TEST_CASE("vertex smoother and residual: the interior lines' path equals the row formula bitwise",
+          "[linalg][hybrid]") {
+  // vertex_rbgs_half_sweep and vertex_residual skip vertex_row's face tests on lines inside
+  // the lattice; on every node they must give exactly what vertex_row gives.
+  for (const std::array<int, 3>& n : {std::array<int, 3>{9, 8, 7}, std::array<int, 3>{10, 9, 1}}) {
+    VertexLattice L;
+    L.nx = n[0];
+    L.ny = n[1];
+    L.nz = n[2];
+    L.h = 0.37;
+    L.bc[1] = Boundary::dirichlet;  // x_hi
+    L.bc[2] = Boundary::dirichlet;  // y_lo
+    const VertexCoeffs c = vertex_coeffs(L);
+    const auto m = static_cast<std::size_t>(L.size());
+    std::vector<double> x0(m), b(m);
+    for (std::size_t i = 0; i < m; ++i) {
+      x0[i] = std::sin(0.37 * static_cast<double>(i)) + 0.01 * static_cast<double>(i % 11);
+      b[i] = std::cos(0.23 * static_cast<double>(i));
+    }
+    auto host_row = [&](const std::vector<double>& x, int i, int j, int k, double& d, double& s) {
+      Kokkos::View<const double*, Kokkos::HostSpace, Kokkos::MemoryTraits<Kokkos::Unmanaged>> v(x.data(), x.size());
+      flapfsi::linalg::detail::vertex_row(c, v, i, j, k, d, s);
+    };
+    // residual
+    const auto bv = to_view<Space>(b);
+    const auto xv = to_view<Space>(x0);
+    Vector<Space> rv("r", m);
+    vertex_residual<Space>(c, bv, xv, rv);
+    const std::vector<double> r = to_host(rv);
+    Index differ = 0;
+    for (int k = 0; k < L.nz; ++k)
+      for (int j = 0; j < L.ny; ++j)
+        for (int i = 0; i < L.nx; ++i) {
+          const auto id = static_cast<std::size_t>(i + L.nx * (j + L.ny * k));
+          double d = 0.0, s = 0.0;
+          host_row(x0, i, j, k, d, s);
+          differ += r[id] != b[id] - (d * x0[id] - s) ? 1 : 0;
+        }
+    CHECK(differ == 0);
+    // one red and one black half sweep (a colour's nodes read only the other colour)
+    std::vector<double> x = x0;
+    for (int color : {0, 1}) {
+      vertex_rbgs_half_sweep<Space>(c, bv, xv, color);
+      std::vector<double> next = x;
+      for (int k = 0; k < L.nz; ++k)
+        for (int j = 0; j < L.ny; ++j)
+          for (int i = 0; i < L.nx; ++i) {
+            if (((i + j + k) & 1) != color) continue;
+            const auto id = static_cast<std::size_t>(i + L.nx * (j + L.ny * k));
+            double d = 0.0, s = 0.0;
+            host_row(x, i, j, k, d, s);
+            next[id] = (b[id] + s) / d;
+          }
+      x = next;
+      const std::vector<double> got = to_host(xv);
+      differ = 0;
+      for (std::size_t i = 0; i < m; ++i) differ += got[i] != x[i] ? 1 : 0;
+      INFO("colour " << color << ", lattice " << L.nx << "x" << L.ny << "x" << L.nz);
+      CHECK(differ == 0);
+    }
+    CHECK(to_host(xv) != x0);
+  }
+}

@@ -113,7 +113,24 @@ KOKKOS_INLINE_FUNCTION void vertex_row(const VertexCoeffs& c, const View& x, int
 KOKKOS_INLINE_FUNCTION int vertex_mirror(int i, int n) { return i < 0 ? -i : (i >= n ? 2 * (n - 1) - i : i); }
 }  // namespace detail
 
+namespace detail {
+/// Whether line (j, k) lies inside the lattice (not on a y or z face): its nodes 0 < i < nx − 1
+/// are plain rows with all neighbours present.
+KOKKOS_INLINE_FUNCTION bool vertex_interior_line(const VertexCoeffs& c, int j, int k) {
+  return j > 0 && j < c.ny - 1 && (c.nz == 1 || (k > 0 && k < c.nz - 1));
+}
+/// vertex_row's s / c for a node with all neighbours present, summed in vertex_row's order.
+template <class View>
+KOKKOS_INLINE_FUNCTION double vertex_interior_sum(const View& x, int id, int sy, int sz, bool three_d) {
+  double acc = x(id - 1) + x(id + 1) + x(id - sy) + x(id + sy);
+  if (three_d) acc += x(id - sz) + x(id + sz);
+  return acc;
+}
+}  // namespace detail
+
 /// One red-black Gauss–Seidel half sweep of A_L x = b on nodes with (i + j + k) % 2 == color.
+/// Lines inside the lattice skip vertex_row's face tests on their interior nodes (the same
+/// sums in the same order, so the same result bitwise).
 template <class Space>
 void vertex_rbgs_half_sweep(const VertexCoeffs& c, const Vector<Space>& b, const Vector<Space>& x,
                             int color) {
@@ -121,12 +138,30 @@ void vertex_rbgs_half_sweep(const VertexCoeffs& c, const Vector<Space>& b, const
       "flapfsi::linalg::vertex_rbgs", Kokkos::RangePolicy<Space>(0, c.ny * c.nz),
       KOKKOS_LAMBDA(const int line) {
         const int j = line % c.ny, k = line / c.ny;
-        for (int i = (j + k + color) & 1; i < c.nx; i += 2) {
+        const int first = (j + k + color) & 1;
+        auto row = [&](int i) {
           double d, s;
           detail::vertex_row(c, x, i, j, k, d, s);
           const int id = i + c.nx * line;
           x(id) = (b(id) + s) / d;
+        };
+        if (!detail::vertex_interior_line(c, j, k)) {
+          for (int i = first; i < c.nx; i += 2) row(i);
+          return;
         }
+        const bool three_d = c.nz > 1;
+        const int sy = c.nx, sz = c.nx * c.ny;
+        const double d = 2.0 * (three_d ? 3 : 2) * c.c;
+        int i = first;
+        if (i == 0) {
+          row(0);
+          i = 2;
+        }
+        for (; i < c.nx - 1; i += 2) {
+          const int id = i + c.nx * line;
+          x(id) = (b(id) + c.c * detail::vertex_interior_sum(x, id, sy, sz, three_d)) / d;
+        }
+        if (i == c.nx - 1) row(i);
       });
 }
 
@@ -138,12 +173,25 @@ void vertex_residual(const VertexCoeffs& c, const Vector<Space>& b, const Vector
       "flapfsi::linalg::vertex_residual", Kokkos::RangePolicy<Space>(0, c.ny * c.nz),
       KOKKOS_LAMBDA(const int line) {
         const int j = line % c.ny, k = line / c.ny;
-        for (int i = 0; i < c.nx; ++i) {
+        auto row = [&](int i) {
           double d, s;
           detail::vertex_row(c, x, i, j, k, d, s);
           const int id = i + c.nx * line;
           r(id) = b(id) - (d * x(id) - s);
+        };
+        if (!detail::vertex_interior_line(c, j, k)) {
+          for (int i = 0; i < c.nx; ++i) row(i);
+          return;
         }
+        const bool three_d = c.nz > 1;
+        const int sy = c.nx, sz = c.nx * c.ny;
+        const double d = 2.0 * (three_d ? 3 : 2) * c.c;
+        row(0);
+        for (int i = 1; i < c.nx - 1; ++i) {
+          const int id = i + c.nx * line;
+          r(id) = b(id) - (d * x(id) - c.c * detail::vertex_interior_sum(x, id, sy, sz, three_d));
+        }
+        row(c.nx - 1);
       });
 }
 

@@ -174,6 +174,7 @@ def main():
         if a.reference is not None:
             ax2.axhline(a.reference, color="k", ls="--", lw=0.8)
         ax2.set_xlabel(f"(h/D)^{q:.2f}")
+        ax2.ticklabel_format(axis="x", style="sci", scilimits=(-2, 2))  # h^p spans decades for large p
         ax2.set_ylabel(f"Cd at t = {time:.3g}")
         ax2.legend()
         if parts:

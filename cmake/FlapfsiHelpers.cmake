@@ -50,8 +50,10 @@ function(flapfsi_add_library name)
   endif()
 endfunction()
 
-# flapfsi_add_test(<name> SOURCES ... [LIBS ...] [LABELS ...]): one Catch2
-# executable registered with CTest under its own name.
+# flapfsi_add_test(<name> SOURCES ... [LIBS ...] [LABELS ...] [TIMEOUT s]): one Catch2
+# executable registered with CTest under its own name. FLAPFSI_TEST_TIMEOUT_SCALE (the
+# asan preset sets 3: its builds run several times slower) multiplies every timeout.
+set(FLAPFSI_TEST_TIMEOUT_SCALE 1 CACHE STRING "factor on the C++ tests' CTest timeouts (asan preset: 3)")
 function(flapfsi_add_test name)
   cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
@@ -61,6 +63,7 @@ function(flapfsi_add_test name)
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 300)
   endif()
+  math(EXPR ARG_TIMEOUT "${ARG_TIMEOUT} * ${FLAPFSI_TEST_TIMEOUT_SCALE}")
   set_tests_properties(${name} PROPERTIES TIMEOUT ${ARG_TIMEOUT}
     ENVIRONMENT "OMP_PROC_BIND=false;OMP_NUM_THREADS=2")
   if(ARG_LABELS)

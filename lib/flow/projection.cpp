@@ -1049,7 +1049,7 @@ int ProjectionSolver::solve_momentum(const std::array<VecX, 3>& ut, const std::a
   const std::vector<int>& rowptr = M.op->host_csr().rowptr;
   // By spans of the stencils: the rows of a run share its first row's weights, which then stay
   // in cache instead of being streamed row by row (the lattice's rows are such runs).
-  const std::vector<gfd::StencilSet::Span> spans = grid_.stencils.spans();
+  const std::vector<gfd::StencilSet::Span>& spans = grid_.stencils.spans();
   M.op->refill_values([&](double* values) {
     const auto nspans = static_cast<Index>(spans.size());
 #pragma omp parallel for schedule(dynamic, 16) if (n > 8192)

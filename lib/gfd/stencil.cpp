@@ -31,13 +31,14 @@ std::vector<Operator> point_operators(int dim) {
 }
 
 namespace {
-// out[r] = Σ_j w[j] f[r + off[j]] for the rows of one run, j in order (as the row-by-row sum).
+// out[r] = Σ_j w[j] f[r + (cols[j] − begin)] for the rows of one run (cols: its first row's
+// neighbours), j in order (as the row-by-row sum).
 template <int M>
-void apply_run(Index begin, Index end, const Index* off, const double* w, const double* f, double* out) {
+void apply_run(Index begin, Index end, const Index* cols, const double* w, const double* f, double* out) {
   Index o[M];
   double c[M];
   for (int j = 0; j < M; ++j) {
-    o[j] = off[j];
+    o[j] = cols[j] - begin;
     c[j] = w[j];
   }
   for (Index r = begin; r < end; ++r) {
@@ -52,7 +53,6 @@ StencilSet::StencilSet(int dim) : dim_(dim) {
   FLAPFSI_CHECK(dim == 2 || dim == 3, ConfigError,
                 "StencilSet: dimension must be 2 or 3, got {}", dim);
   weights_.resize(node_operators(dim).size());
-  pattern_weights_.resize(weights_.size());
 }
 
 int StencilSet::op_slot(Operator op) const {
@@ -95,14 +95,14 @@ double* StencilSet::mutable_weights(Index row, Operator op) {
   // The row leaves its run: [begin, row) and [row + 1, end) keep the pattern, the row alone
   // is applied from its own weights.
   auto it = std::upper_bound(segments_.begin(), segments_.end(), row,
-                             [](Index r, const Segment& s) { return r < s.begin; });
+                             [](Index r, const Span& sp) { return r < sp.begin; });
   --it;
-  if (it->pattern >= 0) {
-    const Segment s = *it;
-    std::vector<Segment> pieces;
-    if (row > s.begin) pieces.push_back({s.begin, row, s.pattern, s.size});
-    pieces.push_back({row, row + 1, -1, s.size});
-    if (row + 1 < s.end) pieces.push_back({row + 1, s.end, s.pattern, s.size});
+  if (it->shared) {
+    const Span sp = *it;
+    std::vector<Span> pieces;  // each piece's pattern is its own first row's: still equal
+    if (row > sp.begin) pieces.push_back({sp.begin, row, true});
+    pieces.push_back({row, row + 1, false});
+    if (row + 1 < sp.end) pieces.push_back({row + 1, sp.end, true});
     it = segments_.erase(it);
     segments_.insert(it, pieces.begin(), pieces.end());
   }
@@ -123,20 +123,6 @@ bool StencilSet::same_pattern(Index a, Index b) const {
   return true;
 }
 
-bool StencilSet::matches(Index row, const Segment& s) const {
-  if (row_size(row) != s.size) return false;
-  const Index* c = neighbours(row);
-  const auto p = static_cast<std::size_t>(s.pattern);
-  for (Index j = 0; j < s.size; ++j)
-    if (c[j] - row != pattern_offsets_[p + static_cast<std::size_t>(j)]) return false;
-  const auto o = static_cast<std::size_t>(offsets_[static_cast<std::size_t>(row)]);
-  for (std::size_t k = 0; k < weights_.size(); ++k)
-    if (std::memcmp(weights_[k].data() + o, pattern_weights_[k].data() + p,
-                    static_cast<std::size_t>(s.size) * sizeof(double)) != 0)
-      return false;
-  return true;
-}
-
 namespace {
 // Segment lengths are capped so that apply's threads share the rows evenly.
 constexpr Index kMaxRunRows = 1024;
@@ -144,52 +130,37 @@ constexpr Index kMaxOwnRows = 256;
 }  // namespace
 
 void StencilSet::index_row(Index row) {
-  const Index m = row_size(row);
+  // A run's rows all equal its first row, so comparing with the previous row decides.
   if (!segments_.empty()) {
-    Segment& last = segments_.back();
-    if (last.pattern >= 0 && matches(row, last)) {
+    Span& last = segments_.back();
+    const bool repeats = row >= 1 && same_pattern(row - 1, row);
+    if (last.shared && repeats) {
       if (last.end - last.begin < kMaxRunRows) ++last.end;
-      else segments_.push_back({row, row + 1, last.pattern, m});  // the same run, a new piece
+      else segments_.push_back({row, row + 1, true});  // the same run, a new piece
       return;
     }
-    if (last.pattern < 0 && row >= 1 && same_pattern(row - 1, row)) {  // last ends at row
-      // rows row − 1 and row start a run with row − 1's pattern
+    if (!last.shared && repeats) {  // rows row − 1 and row start a run
       if (--last.end == last.begin) segments_.pop_back();
-      const Index a = row - 1;
-      const Index p = static_cast<Index>(pattern_offsets_.size());
-      const Index* c = neighbours(a);
-      for (Index j = 0; j < m; ++j) pattern_offsets_.push_back(c[j] - a);
-      const auto o = static_cast<std::size_t>(offsets_[static_cast<std::size_t>(a)]);
-      for (std::size_t k = 0; k < weights_.size(); ++k)
-        pattern_weights_[k].insert(pattern_weights_[k].end(), weights_[k].begin() + static_cast<std::ptrdiff_t>(o),
-                                   weights_[k].begin() + static_cast<std::ptrdiff_t>(o) + m);
-      segments_.push_back({a, row + 1, p, m});
+      segments_.push_back({row - 1, row + 1, true});
       return;
     }
-    if (last.pattern < 0 && last.end - last.begin < kMaxOwnRows) {
+    if (!last.shared && last.end - last.begin < kMaxOwnRows) {
       ++last.end;
       return;
     }
   }
-  segments_.push_back({row, row + 1, -1, m});
+  segments_.push_back({row, row + 1, false});
 }
 
 Index StencilSet::run_count() const {
   // (pieces of one run split by the length cap or by mutable_weights count separately)
-  return static_cast<Index>(std::count_if(segments_.begin(), segments_.end(), [](const Segment& s) { return s.pattern >= 0; }));
-}
-
-std::vector<StencilSet::Span> StencilSet::spans() const {
-  std::vector<Span> out;
-  out.reserve(segments_.size());
-  for (const Segment& s : segments_) out.push_back({s.begin, s.end, s.pattern >= 0});
-  return out;
+  return static_cast<Index>(std::count_if(segments_.begin(), segments_.end(), [](const Span& sp) { return sp.shared; }));
 }
 
 Index StencilSet::rows_in_runs() const {
   Index n = 0;
-  for (const Segment& s : segments_)
-    if (s.pattern >= 0) n += s.end - s.begin;
+  for (const Span& sp : segments_)
+    if (sp.shared) n += sp.end - sp.begin;
   return n;
 }
 
@@ -222,7 +193,6 @@ VecX StencilSet::apply(Operator op, const VecX& f) const {
                 "StencilSet::apply: a {}-D node stencil has no '{}' operator", dim_,
                 to_string(op));
   const std::vector<double>& w = weights_[static_cast<std::size_t>(slot)];
-  const std::vector<double>& pw = pattern_weights_[static_cast<std::size_t>(slot)];
   VecX out(rows());
   const double* fp = f.data();
   double* op_out = out.data();
@@ -234,8 +204,8 @@ VecX StencilSet::apply(Operator op, const VecX& f) const {
   const Index nrows = rows();
 #pragma omp parallel for schedule(dynamic, 16) if (nrows > 8192)
   for (Index k = 0; k < nseg; ++k) {
-    const Segment& g = segments_[static_cast<std::size_t>(k)];
-    if (g.pattern < 0) {
+    const Span& g = segments_[static_cast<std::size_t>(k)];
+    if (!g.shared) {
       for (Index r = g.begin; r < g.end; ++r) {
         double s = 0.0;
         for (Index j = offsets_[static_cast<std::size_t>(r)]; j < offsets_[static_cast<std::size_t>(r) + 1]; ++j)
@@ -244,15 +214,18 @@ VecX StencilSet::apply(Operator op, const VecX& f) const {
       }
       continue;
     }
-    const Index* off = pattern_offsets_.data() + g.pattern;
-    const double* pwk = pw.data() + g.pattern;
-    switch (g.size) {
-      case 5: apply_run<5>(g.begin, g.end, off, pwk, fp, op_out); break;
-      case 7: apply_run<7>(g.begin, g.end, off, pwk, fp, op_out); break;
+    // the run's pattern: its first row's offsets from the row and weights
+    const auto o = static_cast<std::size_t>(offsets_[static_cast<std::size_t>(g.begin)]);
+    const Index size = offsets_[static_cast<std::size_t>(g.begin) + 1] - offsets_[static_cast<std::size_t>(g.begin)];
+    const Index* cols = cols_.data() + o;
+    const double* pwk = w.data() + o;
+    switch (size) {
+      case 5: apply_run<5>(g.begin, g.end, cols, pwk, fp, op_out); break;
+      case 7: apply_run<7>(g.begin, g.end, cols, pwk, fp, op_out); break;
       default:
         for (Index r = g.begin; r < g.end; ++r) {
           double s = 0.0;
-          for (Index j = 0; j < g.size; ++j) s += pwk[j] * fp[r + off[j]];
+          for (Index j = 0; j < size; ++j) s += pwk[j] * fp[r + (cols[j] - g.begin)];
           op_out[r] = s;
         }
     }
@@ -370,8 +343,7 @@ std::size_t StencilSet::memory_bytes() const {
   std::size_t b = nodes_.capacity() * sizeof(Index) + offsets_.capacity() * sizeof(Index) +
                   cols_.capacity() * sizeof(Index) + condition_.capacity() * sizeof(double);
   for (const auto& w : weights_) b += w.capacity() * sizeof(double);
-  b += segments_.capacity() * sizeof(Segment) + pattern_offsets_.capacity() * sizeof(Index);
-  for (const auto& w : pattern_weights_) b += w.capacity() * sizeof(double);
+  b += segments_.capacity() * sizeof(Span);
   return b;
 }
 

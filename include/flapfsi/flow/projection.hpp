@@ -128,8 +128,8 @@ struct FlowParams {
   /// h_min) a hyperviscosity α hᵢ⁴/Δt_f that on a wavelength of one sphere diameter exceeds ν
   /// at h = D/4 (Re = 100) and halves the sphere's recirculation length (0.35 D against
   /// 0.65 D with this option, the drag 0.2 % apart); the finest layers keep their damping
-  /// (docs/validation.md, the sphere's wake). To become the default once the validation cases
-  /// are rerun with it.
+  /// (docs/validation.md, the sphere's wake; the cylinder and sphere reruns with it are there,
+  /// the switch of the default is pending).
   bool gfd_filter_local_step = false;
   /// The filter's half at the iterate, lagged by one projection iteration, contracts that
   /// iteration only by about α (h²λ)²/2 per iteration on the roughest GFD modes (measured: the

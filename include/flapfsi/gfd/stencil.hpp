@@ -81,7 +81,7 @@ class StencilSet {
     Index begin = 0, end = 0;
     bool shared = false;
   };
-  std::vector<Span> spans() const;
+  const std::vector<Span>& spans() const { return segments_; }
 
   /// Appends a row (and extends or starts a run when it repeats the previous row's pattern).
   /// `weights` has one row per operator in node_operators(dim()) order and
@@ -104,17 +104,8 @@ class StencilSet {
 
  private:
   int op_slot(Operator op) const;  // -1 when absent
-  // Rows [begin, end) applied one by one (pattern < 0) or from a shared pattern: `size`
-  // neighbour offsets from the row at pattern_offsets_[pattern ...], and per operator `size`
-  // weights at pattern_weights_[op][pattern ...].
-  struct Segment {
-    Index begin = 0, end = 0;
-    Index pattern = -1;
-    Index size = 0;
-  };
   void index_row(Index row);  // files the row just appended into segments_
   bool same_pattern(Index a, Index b) const;
-  bool matches(Index row, const Segment& s) const;
 
   int dim_;
   std::vector<Index> nodes_;
@@ -123,9 +114,7 @@ class StencilSet {
   std::vector<std::vector<double>> weights_;  // one array per node operator
   std::vector<double> condition_;
   Index max_col_ = -1;
-  std::vector<Segment> segments_;  // cover rows 0 .. rows() − 1 in order
-  std::vector<Index> pattern_offsets_;
-  std::vector<std::vector<double>> pattern_weights_;  // one array per node operator
+  std::vector<Span> segments_;  // cover rows 0 .. rows() − 1 in order; a run's pattern is its first row
 };
 
 }  // namespace flapfsi::gfd

@@ -372,18 +372,19 @@ FlowGrid cylinder_start_grid() {
 }  // namespace
 
 TEST_CASE("the GFD filter per each node's own CFL step is wired and keeps the impulsive start finite") {
-  // FlowParams::gfd_filter_local_step scales the filter on node i by h_min/hᵢ (the same on the
-  // finest layer, weaker outwards). Its effect on a developed wake is measured on the sphere
-  // (docs/validation.md: recirculation length 0.35 → 0.65 D at D/4); here, ten steps of the
-  // cylinder's impulsive start with each scaling: both finite, the results different.
+  // FlowParams::gfd_filter_local_step (the default) scales the filter on node i by h_min/hᵢ
+  // (the same on the finest layer, weaker outwards). Its effect on a developed wake is measured
+  // on the sphere (docs/validation.md: recirculation length 0.35 → 0.65 D at D/4); here, ten
+  // steps of the cylinder's impulsive start with each scaling: both finite, the results different.
   const FlowGrid g = cylinder_start_grid();
   FlowParams prm;
   prm.reynolds = 100.0;
   prm.tolerance = 1e-8;
   prm.max_iterations = 100;
-  FlowParams local = prm;
-  local.gfd_filter_local_step = true;
-  const FlowState a = run_steps(g, prm, Vec3(1.0, 0.0, 0.0), 10);
+  FlowParams global = prm, local = prm;
+  global.gfd_filter_local_step = false;
+  CHECK(local.gfd_filter_local_step);  // the default
+  const FlowState a = run_steps(g, global, Vec3(1.0, 0.0, 0.0), 10);
   const FlowState b = run_steps(g, local, Vec3(1.0, 0.0, 0.0), 10);
   double du = 0.0;
   for (int c = 0; c < 2; ++c)

@@ -123,14 +123,13 @@ struct FlowParams {
   /// (its error does not grow as Δt falls).
   double gfd_filter = 0.01;
   /// Each GFD node's filter strength per its own CFL step cfl hᵢ/U instead of the smallest
-  /// spacing's Δt_f: α (h_min/hᵢ) per Δt_f on node i. The global scaling (false, the default:
-  /// the validated cases ran with it) makes the filter on a cloud's outer layers (hᵢ ≈ h ≫
-  /// h_min) a hyperviscosity α hᵢ⁴/Δt_f that on a wavelength of one sphere diameter exceeds ν
-  /// at h = D/4 (Re = 100) and halves the sphere's recirculation length (0.35 D against
-  /// 0.65 D with this option, the drag 0.2 % apart); the finest layers keep their damping
-  /// (docs/validation.md, the sphere's wake; the cylinder and sphere reruns with it are there,
-  /// the switch of the default is pending).
-  bool gfd_filter_local_step = false;
+  /// spacing's Δt_f: α (h_min/hᵢ) per Δt_f on node i (the default since 2026-12-17). The
+  /// global scaling (false, the default before) makes the filter on a cloud's outer layers
+  /// (hᵢ ≈ h ≫ h_min) a hyperviscosity α hᵢ⁴/Δt_f that on a wavelength of one sphere diameter
+  /// exceeds ν at h = D/4 (Re = 100) and halves the sphere's recirculation length (0.35 D
+  /// against 0.65 D with this option, the drag 0.2 % apart); the finest layers keep their
+  /// damping (docs/validation.md: the sphere's wake and grid study, the cylinder).
+  bool gfd_filter_local_step = true;
   /// The filter's half at the iterate, lagged by one projection iteration, contracts that
   /// iteration only by about α (h²λ)²/2 per iteration on the roughest GFD modes (measured: the
   /// slowest mode of the sphere's cloud). After each implicit momentum solve this many local

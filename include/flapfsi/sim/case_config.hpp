@@ -117,7 +117,7 @@ struct CaseConfig {
     double gfd_filter = 0.01;
     int gfd_filter_sweeps = 3;            ///< the filter's iterate half, implicit (FlowParams::gfd_filter_sweeps)
     bool relaxed_implicit_divergence = true;  ///< FlowParams::relaxed_implicit_divergence
-    bool gfd_filter_local_step = false;       ///< FlowParams::gfd_filter_local_step
+    bool gfd_filter_local_step = true;        ///< FlowParams::gfd_filter_local_step
     double momentum_forcing = 0.1;        ///< inexact momentum solves (FlowParams::momentum_forcing)
     double pressure_forcing = 0.1;        ///< inexact Krylov pressure solves (FlowParams::pressure_forcing)
     std::string pressure_form = "auto";       ///< auto, incremental, total, relaxed (flow::FlowParams)

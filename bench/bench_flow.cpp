@@ -1,13 +1,15 @@
 // bench_flow: cost of the projection solver per node and time step, all inner iterations
 // included, with the split into momentum (STEP 1), pressure (STEP 2) and correction (STEP 3).
 //
-//   bench_flow [n3d ...] [--sphere cells] [--only NAME]
+//   bench_flow [n3d ...] [--sphere cells] [--developed N] [--only NAME]
 //       3-D lid-driven cavities with n³ cells, (n+1)³ nodes (default 24 48; multigrid wants n
 //       divisible by a power of 2), and the Re = 100 sphere of examples/validation/sphere_re100
 //       with `cells` intervals across its 8 D wide sides (default 32: 54 000 nodes; 112 gives
-//       about 2.2·10⁶ nodes, the size); --only runs the cases whose name contains NAME (NAME$: exactly NAME)
+//       about 2.2·10⁶ nodes, the size); --only runs the cases whose name contains NAME (NAME$: exactly NAME);
+//       --developed N also times the sphere's steps N+1..N+3 (row sphere3d_re100_<cells>_after_N_steps)
 //
-// Prints JSON: {"cases": [{"case", "dim", "nodes", "gfd_nodes", "pressure_solver", "steps",
+// Prints JSON: {"cases": [{"case", "dim", "nodes", "gfd_nodes", "pressure_solver", "first_step" (the
+// first timed step's number), "steps",
 // "ns_per_node_step", "projection_iterations_per_step", "pressure_iterations_per_step",
 // "momentum_iterations_per_step", "seconds_per_step", "momentum_fraction",
 // "pressure_fraction", "correct_fraction", "rows_in_stencil_runs" (the fraction of stencil rows applied from shared run patterns)}], "target_ns_per_node_step": 400, "note": ...}.
@@ -49,11 +51,8 @@ bool wanted_any(std::initializer_list<std::string> names) {
   return std::any_of(names.begin(), names.end(), [](const std::string& n) { return wanted(n); });
 }
 
-std::string run_case(const std::string& name, FlowGrid grid, FlowParams prm, const Vec3& u0, int warm, int steps) {
-  if (!wanted(name)) return {};
-  ProjectionSolver s(std::move(grid), prm);
-  s.initialise([u0](const Vec3&, double) { return u0; });
-  for (int k = 0; k < warm; ++k) s.step();
+// One row: `steps` timed steps of s (they continue from its current state).
+std::string timed_row(const std::string& name, ProjectionSolver& s, const FlowParams& prm, int steps) {
   StepReport sum;
   const auto t0 = std::chrono::steady_clock::now();
   for (int k = 0; k < steps; ++k) {
@@ -72,15 +71,34 @@ std::string run_case(const std::string& name, FlowGrid grid, FlowParams prm, con
                     s.grid().count(NodeOrigin::cartesian_interface);
   return fmt::format(
       "    {{\"case\": \"{}\", \"dim\": {}, \"nodes\": {}, \"gfd_nodes\": {}, \"pressure_solver\": \"{}\", "
-      "\"steps\": {}, \"ns_per_node_step\": {:.1f}, \"projection_iterations_per_step\": {:.2f}, "
+      "\"first_step\": {}, \"steps\": {}, \"ns_per_node_step\": {:.1f}, \"projection_iterations_per_step\": {:.2f}, "
       "\"pressure_iterations_per_step\": {:.1f}, \"momentum_iterations_per_step\": {:.1f}, "
       "\"seconds_per_step\": {:.4f}, \"momentum_fraction\": {:.3f}, \"pressure_fraction\": {:.3f}, "
       "\"correct_fraction\": {:.3f}, \"rows_in_stencil_runs\": {:.3f}}}",
       name, s.grid().dim, n, gfd, prm.pressure_solver == "direct" ? "umfpack (cached LU)" : prm.krylov.type + "+" + prm.krylov.preconditioner,
-      steps, wall / steps / static_cast<double>(n) * 1e9, static_cast<double>(sum.iterations) / steps,
-      static_cast<double>(sum.pressure_iterations) / steps, static_cast<double>(sum.momentum_iterations) / steps,
-      wall / steps, sum.seconds_momentum / parts, sum.seconds_pressure / parts, sum.seconds_correct / parts,
+      s.state().step - steps + 1, steps, wall / steps / static_cast<double>(n) * 1e9,
+      static_cast<double>(sum.iterations) / steps, static_cast<double>(sum.pressure_iterations) / steps,
+      static_cast<double>(sum.momentum_iterations) / steps, wall / steps, sum.seconds_momentum / parts,
+      sum.seconds_pressure / parts, sum.seconds_correct / parts,
       static_cast<double>(s.grid().stencils.rows_in_runs()) / static_cast<double>(n));
+}
+
+// `warm` untimed steps from u0, then `steps` timed ones. With developed > 0 the same solver
+// goes on, untimed, to step `developed` and times `steps` more: a second row, NAME_after_N_steps
+// (--developed: a start's first steps take more projection iterations than a developed flow's).
+std::string run_case(const std::string& name, FlowGrid grid, FlowParams prm, const Vec3& u0, int warm, int steps,
+                     long developed = 0) {
+  const std::string late = fmt::format("{}_after_{}_steps", name, developed);
+  if (!wanted(name) && !(developed > 0 && wanted(late))) return {};
+  ProjectionSolver s(std::move(grid), prm);
+  s.initialise([u0](const Vec3&, double) { return u0; });
+  for (int k = 0; k < warm; ++k) s.step();
+  std::string rows = timed_row(name, s, prm, steps);
+  if (developed > 0) {
+    while (s.state().step < developed) s.step();
+    rows += ",\n" + timed_row(late, s, prm, steps);
+  }
+  return rows;
 }
 
 BoxSpec cavity(int dim, Index cells) {
@@ -112,8 +130,10 @@ int main(int argc, char** argv) {
   KokkosRuntime::ensure_initialized();
   std::vector<Index> sizes;
   Index sphere_cells = 32;
+  long developed = 0;
   for (int a = 1; a < argc; ++a) {
     if (std::string(argv[a]) == "--sphere" && a + 1 < argc) sphere_cells = std::atol(argv[++a]);
+    else if (std::string(argv[a]) == "--developed" && a + 1 < argc) developed = std::atol(argv[++a]);
     else if (std::string(argv[a]) == "--only" && a + 1 < argc) only = argv[++a];
     else sizes.push_back(std::atol(argv[a]));
   }
@@ -144,13 +164,15 @@ int main(int argc, char** argv) {
       if (wanted(name)) rows.push_back(run_case(name, make_box_grid(cavity(3, n)), p3, Vec3::Zero(), 3, 3));
     }
   if (wanted_any({fmt::format("sphere3d_re100_{}", sphere_cells),
+                  fmt::format("sphere3d_re100_{}_after_{}_steps", sphere_cells, developed),
                   fmt::format("sphere3d_re100_{}_projected_start", sphere_cells),
                   fmt::format("sphere3d_re100_{}_lagged_iterate_terms", sphere_cells)})) {
     FlowParams ps = prm;
     ps.pressure_solver = "krylov";
     ps.krylov.with_type("bicgstab").with_preconditioner("multigrid").with_rtol(1e-8).with_max_iterations(20000);
     const FlowGrid g = sphere_grid(sphere_cells);
-    rows.push_back(run_case(fmt::format("sphere3d_re100_{}", sphere_cells), g, ps, Vec3(1.0, 0.0, 0.0), 2, 3));
+    rows.push_back(run_case(fmt::format("sphere3d_re100_{}", sphere_cells), g, ps, Vec3(1.0, 0.0, 0.0), 2, 3,
+                            developed));
     FlowParams pl = ps;  // iterate terms lagged, exact inner solves (the scheme before 2026-12-17)
     pl.relaxed_implicit_divergence = false;
     pl.gfd_filter_sweeps = 0;

@@ -1034,7 +1034,8 @@ int ProjectionSolver::solve_momentum(const std::array<VecX, 3>& ut, const std::a
     M->op = std::make_unique<linalg::CsrMatrix<linalg::DefaultSpace>>(std::move(A));
     const linalg::SolverParams sp = linalg::SolverParams{}.with_type("bicgstab").with_preconditioner("jacobi")
                                         .with_rtol(params_.momentum_rtol).with_max_iterations(2000)
-                                        .with_null_space("none").with_record_history(false);
+                                        .with_null_space("none").with_record_history(false)
+                                        .with_true_residual(false);  // the projection iteration checks the result
     M->solver = linalg::make_solver<linalg::DefaultSpace>(sp);
     M->b = linalg::Vector<linalg::DefaultSpace>("flapfsi::flow::momentum_b", static_cast<std::size_t>(n));
     M->x = linalg::Vector<linalg::DefaultSpace>("flapfsi::flow::momentum_x", static_cast<std::size_t>(n));

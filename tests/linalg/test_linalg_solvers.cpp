@@ -200,6 +200,49 @@ TEST_CASE("convergence controls: tolerances, iteration cap, warm start, history"
                      g5.result.iterations, g60.result.iterations);
 }
 
+namespace {
+// Counts the products of the operator it wraps.
+struct CountingOperator final : LinearOperator<Space> {
+  explicit CountingOperator(const LinearOperator<Space>& a) : A(a) {}
+  const LinearOperator<Space>& A;
+  mutable int applies = 0;
+  Index rows() const override { return A.rows(); }
+  void apply(const vector_type& x, const vector_type& y) const override { ++applies; A.apply(x, y); }
+  void diagonal(const vector_type& d) const override { A.diagonal(d); }
+  HostCsr to_host_csr() const override { return A.to_host_csr(); }
+  std::string describe() const override { return "counting " + A.describe(); }
+};
+}  // namespace
+
+TEST_CASE("true_residual off: the same iterates, the recursive residual reported, one product fewer") {
+  // SolverParams::true_residual = false skips finish()'s b − A x for CG and BiCGStab (the
+  // flow's momentum solves, whose outer iteration checks the result): x and the iteration
+  // count must be bitwise the same; the reported residual is the recursion's last, which the
+  // true one matches up to rounding; GMRES keeps the true residual either way.
+  const StencilOperator<Space> A(StencilGrid::cube(16, 3, Boundary::dirichlet));
+  const std::vector<double> b = make_rhs(A.rows());
+  for (const std::string type : {"cg", "bicgstab", "gmres"})
+    for (const std::string pc : {"none", "jacobi"}) {
+      INFO(type << "+" << pc);
+      const SolverParams p = SolverParams{}.with_type(type).with_preconditioner(pc).with_rtol(1e-10);
+      const CountingOperator ct(A), cr(A);
+      const Run t = run<Space>(ct, b, p);
+      const Run r = run<Space>(cr, b, SolverParams(p).with_true_residual(false));
+      CHECK(r.result.converged);
+      CHECK(r.result.iterations == t.result.iterations);
+      CHECK(r.x == t.x);
+      if (type == "gmres") {
+        CHECK(cr.applies == ct.applies);
+        CHECK(r.result.residual_norm == t.result.residual_norm);
+        continue;
+      }
+      CHECK(cr.applies == ct.applies - 1);
+      CHECK(r.result.residual_norm == r.result.history.back());
+      CHECK(r.result.residual_norm <= 1e-10 * r.result.rhs_norm);
+      CHECK(std::abs(r.result.residual_norm - t.result.residual_norm) <= 1e-3 * t.result.residual_norm);
+    }
+}
+
 TEST_CASE("a solver object reused across sizes and operators gives a fresh solver's result") {
   // The Krylov solvers keep their work vectors between solves, uninitialised: a solve must
   // not read what an earlier one (of another size or operator) left in them.

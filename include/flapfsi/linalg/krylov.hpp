@@ -199,13 +199,18 @@ class KrylovSolver : public LinearSolver<Space> {
                   "matrix and right-hand side for NaN/Inf or use a more robust solver",
                   this->name(), what, v, iteration);
   }
-  /// Projects x, recomputes the true residual, fills the result.
+  /// Projects x, recomputes the true residual (or, with SolverParams::true_residual off and a
+  /// recursive residual given, takes that), fills the result.
   void finish(const LinearOperator<Space>& A, const Vector<Space>& b, const Vector<Space>& x,
-              SolveResult& res) const {
+              SolveResult& res, double recursive_residual = -1.0) const {
     if (project_) project_zero_mean<Space>(x);
-    const Vector<Space> r = work(final_residual_slot, x.extent(0));
-    residual(A, b, x, r);
-    res.residual_norm = norm2<Space>(r);
+    if (!params_.true_residual && recursive_residual >= 0.0) {
+      res.residual_norm = recursive_residual;
+    } else {
+      const Vector<Space> r = work(final_residual_slot, x.extent(0));
+      residual(A, b, x, r);
+      res.residual_norm = norm2<Space>(r);
+    }
     check_finite(res.residual_norm, "the final residual", res.iterations);
     res.relative_residual = res.rhs_norm > 0.0 ? res.residual_norm / res.rhs_norm : 0.0;
     if (!res.converged) {
@@ -297,7 +302,7 @@ class ConjugateGradient final : public KrylovSolver<Space> {
         rz = rz_new;
       }
     }
-    this->finish(A, b, x, res);
+    this->finish(A, b, x, res, rnorm);
     return res;
   }
 };
@@ -367,7 +372,7 @@ class BiCGStab final : public KrylovSolver<Space> {
       rho = rr.v[1];
       if (rnorm <= tgt) res.converged = true;
     }
-    this->finish(A, b, x, res);
+    this->finish(A, b, x, res, rnorm);
     return res;
   }
 };

@@ -32,6 +32,11 @@ struct SolverParams {
   double breakdown_tol = 1e-18;
   bool record_history = true;
   bool throw_on_failure = false;  ///< NumericalError instead of converged = false
+  /// Recompute ||b − A x|| once at the end (one operator product) for SolveResult's
+  /// residual_norm. false: CG and BiCGStab report their recursive residual instead, which
+  /// differs from the true one by the iteration's rounding (for a caller that checks its own
+  /// outer convergence, such as the flow's momentum solves of one or two iterations each).
+  bool true_residual = true;
   // Geometric multigrid (preconditioner = "multigrid", stencil operators only).
   int mg_max_levels = 0;          ///< 0: coarsen while every extent is even and > 2
   int mg_pre_sweeps = 2;          ///< red-black Gauss–Seidel sweeps before / after
@@ -63,6 +68,7 @@ struct SolverParams {
   SolverParams& with_breakdown_tol(double v) { breakdown_tol = v; return *this; }
   SolverParams& with_record_history(bool v) { record_history = v; return *this; }
   SolverParams& with_throw_on_failure(bool v) { throw_on_failure = v; return *this; }
+  SolverParams& with_true_residual(bool v) { true_residual = v; return *this; }
   SolverParams& with_mg_max_levels(int v) { mg_max_levels = v; return *this; }
   SolverParams& with_mg_sweeps(int pre, int post) { mg_pre_sweeps = pre; mg_post_sweeps = post; return *this; }
   SolverParams& with_mg_coarse_sweeps(int v) { mg_coarse_sweeps = v; return *this; }
@@ -87,7 +93,7 @@ struct SolveResult {
   int iterations = 0;
   double rhs_norm = 0.0;           ///< ||b|| (after projection, if any)
   double initial_residual = 0.0;   ///< ||b − A x0||
-  double residual_norm = 0.0;      ///< true ||b − A x|| of the returned x
+  double residual_norm = 0.0;      ///< true ||b − A x|| of the returned x (recursive: SolverParams::true_residual)
   double relative_residual = 0.0;  ///< residual_norm / ||b|| (0 when b = 0)
   bool projected = false;          ///< constant null space projected out
   double rhs_mean_removed = 0.0;   ///< mean of b that was projected out

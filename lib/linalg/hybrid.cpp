@@ -33,6 +33,35 @@ VertexCoeffs vertex_coeffs(const VertexLattice& g) {
   return c;
 }
 
+HostCsr vertex_csr(const VertexCoeffs& c) {
+  const Index n = static_cast<Index>(c.nx) * c.ny * c.nz;
+  std::vector<Triplet> t;
+  t.reserve(static_cast<std::size_t>(n) * 7);
+  const int dirs = c.nz > 1 ? 3 : 2;
+  const int sy = c.nx, sz = c.nx * c.ny;
+  for (int k = 0; k < c.nz; ++k)
+    for (int j = 0; j < c.ny; ++j)
+      for (int i = 0; i < c.nx; ++i) {
+        const Index id = i + static_cast<Index>(sy) * j + static_cast<Index>(sz) * k;
+        if (detail::vertex_fixed(c, i, j, k)) {
+          t.push_back({id, id, 1.0});
+          continue;
+        }
+        t.push_back({id, id, 2.0 * dirs * c.c});
+        // A x = d x_id − c Σ neighbours, a missing neighbour mirrored (the one opposite counts twice).
+        auto nb = [&](int m, int n_dir, Index stride, Index here) {
+          const Index lo = m > 0 ? here - stride : here + stride;
+          const Index hi = m < n_dir - 1 ? here + stride : here - stride;
+          t.push_back({id, lo, -c.c});
+          t.push_back({id, hi, -c.c});
+        };
+        nb(i, c.nx, 1, id);
+        nb(j, c.ny, sy, id);
+        if (c.nz > 1) nb(k, c.nz, sz, id);
+      }
+  return csr_from_triplets(n, n, t);
+}
+
 namespace detail {
 std::uint64_t next_operator_id() {
   static std::atomic<std::uint64_t> counter{0};

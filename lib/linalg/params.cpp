@@ -55,6 +55,9 @@ void SolverParams::validate() const {
                 "SolverParams: expected mg_max_levels, mg_pre_sweeps, mg_post_sweeps >= 0 and "
                 "mg_coarse_sweeps >= 1, got {}, {}, {}, {}",
                 mg_max_levels, mg_pre_sweeps, mg_post_sweeps, mg_coarse_sweeps);
+  FLAPFSI_CHECK(mg_coarse_direct_min >= 0, ConfigError,
+                "SolverParams: expected mg_coarse_direct_min >= 0 (0: the coarsest level by sweeps), got {}",
+                mg_coarse_direct_min);
   FLAPFSI_CHECK(mg_assembled_sweeps >= 0 && mg_assembled_omega > 0.0 && mg_assembled_omega <= 1.0, ConfigError,
                 "SolverParams: expected mg_assembled_sweeps >= 0 and 0 < mg_assembled_omega <= 1, got {} and {}",
                 mg_assembled_sweeps, mg_assembled_omega);

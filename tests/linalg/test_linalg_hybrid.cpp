@@ -129,7 +129,8 @@ struct Solved {
 
 // Solves A x = b, b = A x_s for a smooth x_s, by BiCGStab with `pc`; the error is against
 // UMFPACK (regular systems) or against x_s up to a constant (the singular all-Neumann system).
-Solved solve(const Problem& P, const std::string& pc, bool block_direct = true, const std::string& block_factor = "lu") {
+Solved solve(const Problem& P, const std::string& pc, bool block_direct = true, const std::string& block_factor = "lu",
+             int coarse_direct_min = SolverParams{}.mg_coarse_direct_min) {
   HybridRows rows = hybrid_from_csr(P.A, P.lattice, 1.0);
   rows.lattice_weight = P.weight;
   const HybridOperator<Space> H(rows);
@@ -148,6 +149,7 @@ Solved solve(const Problem& P, const std::string& pc, bool block_direct = true, 
                                        .with_preconditioner(pc)
                                        .with_mg_block_direct(block_direct)
                                        .with_mg_block_factor(block_factor)
+                                       .with_mg_coarse_direct_min(coarse_direct_min)
                                        .with_rtol(1e-11)
                                        .with_null_space("none")
                                        .with_max_iterations(20000));
@@ -338,4 +340,69 @@ TEST_CASE("vertex smoother and residual: the interior lines' path equals the row
     }
     CHECK(to_host(xv) != x0);
   }
+}
+
+TEST_CASE("the coarsest vertex level by LU: its matrix is vertex_row's, its solve exact, fewer Krylov iterations",
+          "[linalg][hybrid][multigrid]") {
+  // vertex_csr assembles A_L as vertex_row applies it (mirrored neighbours, identity rows on
+  // Dirichlet faces); with one level the V-cycle is then the exact solve. On a lattice whose
+  // node counts stop halving early (23 per direction: 23 → 12, then 11 intervals are odd) the
+  // coarsest level has 12³ nodes, where 40 sweeps leave its smooth error nearly untouched.
+  VertexLattice L;
+  L.nx = 9;
+  L.ny = 8;
+  L.nz = 7;
+  L.h = 0.37;
+  L.bc[1] = Boundary::dirichlet;  // x_hi
+  L.bc[2] = Boundary::dirichlet;  // y_lo
+  const VertexCoeffs c = vertex_coeffs(L);
+  const HostCsr A = vertex_csr(c);
+  const auto m = static_cast<std::size_t>(L.size());
+  std::vector<double> x(m), b(m);
+  for (std::size_t i = 0; i < m; ++i) {
+    x[i] = std::sin(0.37 * static_cast<double>(i)) + 0.01 * static_cast<double>(i % 11);
+    b[i] = std::cos(0.23 * static_cast<double>(i));
+  }
+  const std::vector<double> ax = A.multiply(x);
+  Kokkos::View<const double*, Kokkos::HostSpace, Kokkos::MemoryTraits<Kokkos::Unmanaged>> xv(x.data(), m);
+  double worst = 0.0;
+  for (int k = 0; k < L.nz; ++k)
+    for (int j = 0; j < L.ny; ++j)
+      for (int i = 0; i < L.nx; ++i) {
+        double d = 0.0, sum = 0.0;
+        flapfsi::linalg::detail::vertex_row(c, xv, i, j, k, d, sum);
+        const auto id = static_cast<std::size_t>(i + L.nx * (j + L.ny * k));
+        worst = std::max(worst, std::abs(ax[id] - (d * x[id] - sum)) / (c.c * 10.0));
+      }
+  CHECK(worst < 1e-13);
+  // One level: the V-cycle is the coarsest solve.
+  auto residual_of = [&](int direct_min) {
+    VertexMultigrid<Space> mg(L, SolverParams{}.with_mg_max_levels(1).with_mg_coarse_direct_min(direct_min));
+    CHECK(mg.coarse_direct() == (direct_min > 0));
+    auto bh = Kokkos::create_mirror_view(mg.rhs());
+    for (std::size_t i = 0; i < m; ++i) bh(i) = b[i];
+    Kokkos::deep_copy(mg.rhs(), bh);
+    mg.vcycle();
+    const std::vector<double> sol = to_host(mg.solution());
+    const std::vector<double> r = A.multiply(sol);
+    double rn = 0.0, bn = 0.0;
+    for (std::size_t i = 0; i < m; ++i) {
+      rn += (r[i] - b[i]) * (r[i] - b[i]);
+      bn += b[i] * b[i];
+    }
+    return std::sqrt(rn / bn);
+  };
+  const double exact = residual_of(1), swept = residual_of(0);
+  flapfsi::log::info("coarsest 9x8x7 level: relative residual {:.2e} by LU, {:.2e} by 40 sweeps", exact, swept);
+  CHECK(exact < 1e-12);
+  CHECK(swept > 1e-4);
+  // BiCGStab with the hybrid multigrid on a lattice whose coarsest level is 12³ (Dirichlet x_hi).
+  const Problem P = make_problem(3, 23, 0.0, true, /*pinned=*/false);
+  const Solved lu = solve(P, "multigrid", true, "lu", 512);
+  const Solved sweeps = solve(P, "multigrid", true, "lu", 0);
+  flapfsi::log::info("3-D n = 23 (coarsest 12^3): multigrid {} it. with the coarsest level by LU, {} by sweeps",
+                     lu.iterations, sweeps.iterations);
+  CHECK(lu.error_vs_direct < 1e-8);
+  CHECK(sweeps.error_vs_direct < 1e-8);
+  CHECK(lu.iterations < sweeps.iterations);
 }

@@ -80,6 +80,9 @@ struct VertexCoeffs {
 };
 
 VertexCoeffs vertex_coeffs(const VertexLattice& lattice);
+/// A_L of detail::vertex_row assembled (mirrored neighbours summed, identity on Dirichlet
+/// nodes): the coarsest multigrid level's matrix for its direct solve.
+HostCsr vertex_csr(const VertexCoeffs& c);
 
 namespace detail {
 KOKKOS_INLINE_FUNCTION bool vertex_fixed(const VertexCoeffs& c, int i, int j, int k) {
@@ -422,7 +425,8 @@ std::vector<double> HybridOperator<Space>::host_diagonal() const {
 /// while every direction has an even number of them and the coarse lattice keeps >= 3 nodes
 /// per direction; coarse operators rediscretised with 2h; red-black Gauss–Seidel smoothing
 /// (pre: red, black; post: black, red); full-weighting restriction, linear prolongation;
-/// mg_coarse_sweeps sweeps on the coarsest level. All-Neumann: the coarsest right-hand side
+/// mg_coarse_sweeps sweeps on the coarsest level, or its exact LU solve when it has at least
+/// mg_coarse_direct_min nodes and a Dirichlet face. All-Neumann: the coarsest right-hand side
 /// is made compatible with A_L's left null vector (the trapezoidal weights) and its result
 /// shifted to zero mean.
 template <class Space = DefaultSpace>
@@ -453,6 +457,14 @@ class VertexMultigrid {
       g.h *= 2.0;
     }
     singular_ = lattice.all_neumann();
+    coarse_lu_.reset();
+    const VertexCoeffs& coarsest = levels_.back().c;
+    if (!singular_ && params.mg_coarse_direct_min > 0 &&
+        static_cast<Index>(coarsest.nx) * coarsest.ny * coarsest.nz >= params.mg_coarse_direct_min) {
+      coarse_lu_ = std::make_shared<const SparseLu>(vertex_csr(coarsest));
+      log::debug("vertex multigrid: coarsest level {} x {} x {} solved by LU ({:.1f} MB)", coarsest.nx,
+                 coarsest.ny, coarsest.nz, static_cast<double>(coarse_lu_->memory_bytes()) / 1e6);
+    }
     if (singular_) {
       const VertexCoeffs& c = levels_.back().c;
       std::vector<double> w(static_cast<std::size_t>(c.nx) * c.ny * c.nz);
@@ -479,10 +491,12 @@ class VertexMultigrid {
   /// One V-cycle from x = 0 on the finest level: solution() ≈ A_L⁻¹ rhs().
   void vcycle() const { vcycle(0); }
   std::size_t memory_bytes() const {
-    std::size_t s = 0;
+    std::size_t s = coarse_lu_ ? coarse_lu_->memory_bytes() : 0;
     for (const auto& L : levels_) s += 3 * 8 * L.b.extent(0);
     return s;
   }
+  /// Whether the coarsest level is solved by LU (SolverParams::mg_coarse_direct_min).
+  bool coarse_direct() const { return coarse_lu_ != nullptr; }
 
  private:
   struct Level {
@@ -499,6 +513,14 @@ class VertexMultigrid {
 
   void vcycle(std::size_t l) const {
     const Level& L = levels_[l];
+    if (l + 1 == levels_.size() && coarse_lu_) {  // exact (host) solve of the coarsest level
+      auto bh = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), L.b);
+      const std::vector<double> xh = coarse_lu_->solve(std::vector<double>(bh.data(), bh.data() + bh.extent(0)),
+                                                       /*refine=*/false);
+      Kokkos::View<const double*, Kokkos::HostSpace, Kokkos::MemoryTraits<Kokkos::Unmanaged>> xv(xh.data(), xh.size());
+      Kokkos::deep_copy(L.x, xv);
+      return;
+    }
     Kokkos::deep_copy(L.x, 0.0);
     if (l + 1 == levels_.size()) {
       if (singular_) {
@@ -527,6 +549,7 @@ class VertexMultigrid {
   std::vector<Level> levels_;
   bool singular_ = false;
   Vector<Space> coarse_left_;
+  std::shared_ptr<const SparseLu> coarse_lu_;  ///< the coarsest level's factors (mg_coarse_direct_min)
 };
 
 namespace detail {

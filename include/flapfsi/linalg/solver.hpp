@@ -42,6 +42,11 @@ struct SolverParams {
   int mg_pre_sweeps = 2;          ///< red-black Gauss–Seidel sweeps before / after
   int mg_post_sweeps = 2;
   int mg_coarse_sweeps = 40;      ///< sweeps on the coarsest level
+  /// Hybrid operators: a coarsest vertex level with at least this many nodes (a lattice whose
+  /// node counts stop halving early, e.g. 169 × 113 × 113 → 22 × 15 × 15) is solved exactly by
+  /// LU (UMFPACK, host) instead of mg_coarse_sweeps sweeps, which leave its smooth error
+  /// nearly untouched there; all-Neumann lattices keep the sweeps. 0: never.
+  int mg_coarse_direct_min = 512;
   /// Hybrid operators: damped Jacobi sweeps of the assembled rows after each V-cycle.
   int mg_assembled_sweeps = 2;
   double mg_assembled_omega = 0.6;
@@ -72,6 +77,7 @@ struct SolverParams {
   SolverParams& with_mg_max_levels(int v) { mg_max_levels = v; return *this; }
   SolverParams& with_mg_sweeps(int pre, int post) { mg_pre_sweeps = pre; mg_post_sweeps = post; return *this; }
   SolverParams& with_mg_coarse_sweeps(int v) { mg_coarse_sweeps = v; return *this; }
+  SolverParams& with_mg_coarse_direct_min(int v) { mg_coarse_direct_min = v; return *this; }
   SolverParams& with_mg_assembled_sweeps(int sweeps, double omega) { mg_assembled_sweeps = sweeps; mg_assembled_omega = omega; return *this; }
   SolverParams& with_mg_block_direct(bool v) { mg_block_direct = v; return *this; }
   SolverParams& with_mg_block_factor(std::string v) { mg_block_factor = std::move(v); return *this; }

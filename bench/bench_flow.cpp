@@ -164,7 +164,7 @@ int main(int argc, char** argv) {
       if (wanted(name)) rows.push_back(run_case(name, make_box_grid(cavity(3, n)), p3, Vec3::Zero(), 3, 3));
     }
   if (wanted_any({fmt::format("sphere3d_re100_{}", sphere_cells),
-                  fmt::format("sphere3d_re100_{}_after_{}_steps", sphere_cells, developed),
+                  developed > 0 ? fmt::format("sphere3d_re100_{}_after_{}_steps", sphere_cells, developed) : "",
                   fmt::format("sphere3d_re100_{}_projected_start", sphere_cells),
                   fmt::format("sphere3d_re100_{}_lagged_iterate_terms", sphere_cells)})) {
     FlowParams ps = prm;

@@ -19,35 +19,16 @@ import math
 import os
 import sys
 
-
-def read_toml_value(path, section, key):
-    sec = None
-    with open(path) as f:
-        for line in f:
-            line = line.split("#", 1)[0].strip()
-            if line.startswith("[") and line.endswith("]"):
-                sec = line[1:-1].strip()
-            elif "=" in line and sec == section:
-                k, v = (s.strip() for s in line.split("=", 1))
-                if k == key:
-                    return v.strip('"')
-    raise SystemExit(f"grid_study: {path} has no {section}.{key}")
+import flowrun  # scripts/flowrun.py, next to this file
 
 
 def load_run(folder):
-    case = os.path.join(folder, "case.toml")
+    case = flowrun.case_values(folder, "grid_study")
     forces = os.path.join(folder, "forces.csv")
-    for p in (case, forces):
-        if not os.path.exists(p):
-            raise SystemExit(f"grid_study: {p} is missing; expected a finished flapfsi flow run with a body")
-    dim = int(read_toml_value(case, "flow", "dim"))
-    sides = []
-    for ax in "xyz"[:dim]:
-        lo = float(read_toml_value(case, "flow", f"{ax}_min"))
-        hi = float(read_toml_value(case, "flow", f"{ax}_max"))
-        sides.append(hi - lo)
-    cells = int(read_toml_value(case, "flow", "cells"))
-    diameter = 2.0 * float(read_toml_value(case, "flow_body", "radius"))
+    if not os.path.exists(forces):
+        raise SystemExit(f"grid_study: {forces} is missing; expected a finished flapfsi flow run with a body")
+    h = flowrun.h_over_diameter(case, "grid_study")
+    cells = int(case["flow.cells"])
     t, cd, cdp, cdv = [], [], [], []
     with open(forces, newline="") as f:
         for row in csv.DictReader(f):
@@ -59,7 +40,7 @@ def load_run(folder):
                 cdv.append(cd[-1] * float(row["Fx_viscous"]) / float(row["Fx"]))
     if not t:
         raise SystemExit(f"grid_study: {forces} has no rows")
-    run = {"dir": folder, "h": min(sides) / cells / diameter, "cells": cells, "t": t, "cd": cd}
+    run = {"dir": folder, "h": h, "cells": cells, "t": t, "cd": cd}
     if len(cdp) == len(t):
         run["cd_pressure"], run["cd_viscous"] = cdp, cdv
     return run

@@ -15,23 +15,11 @@ import json
 import os
 import sys
 
-
-def toml_values(path):
-    """{"section.key": "value"} of a flat case.toml (enough for the keys read here)."""
-    out, sec = {}, ""
-    with open(path) as f:
-        for line in f:
-            line = line.split("#", 1)[0].strip()
-            if line.startswith("[") and line.endswith("]"):
-                sec = line[1:-1].strip()
-            elif "=" in line:
-                k, v = (s.strip() for s in line.split("=", 1))
-                out[f"{sec}.{k}"] = v.strip('"')
-    return out
+import flowrun  # scripts/flowrun.py, next to this file
 
 
 def load(folder):
-    files = {n: os.path.join(folder, n) for n in ("wake_axis.csv", "case.toml", "summary.json")}
+    files = {n: os.path.join(folder, n) for n in ("wake_axis.csv", "summary.json")}
     for n, p in files.items():
         if not os.path.isfile(p):
             sys.exit(f"wake_profiles: {folder} has no {n}; expected a finished `flapfsi run` of a flow case with a body")
@@ -41,18 +29,15 @@ def load(folder):
         sys.exit(f"wake_profiles: {files['wake_axis.csv']} needs the columns coord,value")
     x = [float(r["coord"]) for r in rows]
     u = [float(r["value"]) for r in rows]
-    c = toml_values(files["case.toml"])
-    sides = [float(c[f"flow.{a}_max"]) - float(c[f"flow.{a}_min"]) for a in ("x", "y", "z") if f"flow.{a}_max" in c]
-    if int(c.get("flow.dim", "3")) == 2:
-        sides = sides[:2]
-    radius = float(c.get("flow_body.radius", "0.5"))
-    h = min(sides) / float(c["flow.cells"]) / (2.0 * radius)
+    c = flowrun.case_values(folder, "wake_profiles")
+    h = flowrun.h_over_diameter(c, "wake_profiles")
     with open(files["summary.json"]) as f:
         s = json.load(f)
     return {
         "dir": folder,
         "h_over_D": h,
-        "gfd_filter": float(c.get("flow.gfd_filter", "nan")),
+        "gfd_filter": float(flowrun.value(c, "flow.gfd_filter", "wake_profiles")),
+        # runs written before the key existed had the global scaling
         "gfd_filter_local_step": c.get("flow.gfd_filter_local_step", "false") == "true",
         "recirculation_length": s.get("recirculation_length"),
         "min_u": min(u),

@@ -178,6 +178,27 @@ Solved solve(const Problem& P, const std::string& pc, bool block_direct = true, 
   return s;
 }
 
+// A vertex lattice with mixed faces (Dirichlet x_hi and y_lo, Neumann elsewhere; nz = 1: 2-D)
+// and a non-smooth field x and right-hand side b on it.
+VertexLattice mixed_lattice(int nx, int ny, int nz) {
+  VertexLattice L;
+  L.nx = nx;
+  L.ny = ny;
+  L.nz = nz;
+  L.h = 0.37;
+  L.bc[1] = Boundary::dirichlet;  // x_hi
+  L.bc[2] = Boundary::dirichlet;  // y_lo
+  return L;
+}
+void mixed_fields(std::size_t m, std::vector<double>& x, std::vector<double>& b) {
+  x.resize(m);
+  b.resize(m);
+  for (std::size_t i = 0; i < m; ++i) {
+    x[i] = std::sin(0.37 * static_cast<double>(i)) + 0.01 * static_cast<double>(i % 11);
+    b[i] = std::cos(0.23 * static_cast<double>(i));
+  }
+}
+
 }  // namespace
 
 TEST_CASE("hybrid operator equals its assembled rows and splits an assembled lattice matrix", "[linalg][hybrid]") {
@@ -283,20 +304,11 @@ TEST_CASE("vertex smoother and residual: the interior lines' path equals the row
   // vertex_rbgs_half_sweep and vertex_residual skip vertex_row's face tests on lines inside
   // the lattice; on every node they must give exactly what vertex_row gives.
   for (const std::array<int, 3>& n : {std::array<int, 3>{9, 8, 7}, std::array<int, 3>{10, 9, 1}}) {
-    VertexLattice L;
-    L.nx = n[0];
-    L.ny = n[1];
-    L.nz = n[2];
-    L.h = 0.37;
-    L.bc[1] = Boundary::dirichlet;  // x_hi
-    L.bc[2] = Boundary::dirichlet;  // y_lo
+    const VertexLattice L = mixed_lattice(n[0], n[1], n[2]);
     const VertexCoeffs c = vertex_coeffs(L);
     const auto m = static_cast<std::size_t>(L.size());
-    std::vector<double> x0(m), b(m);
-    for (std::size_t i = 0; i < m; ++i) {
-      x0[i] = std::sin(0.37 * static_cast<double>(i)) + 0.01 * static_cast<double>(i % 11);
-      b[i] = std::cos(0.23 * static_cast<double>(i));
-    }
+    std::vector<double> x0, b;
+    mixed_fields(m, x0, b);
     auto host_row = [&](const std::vector<double>& x, int i, int j, int k, double& d, double& s) {
       Kokkos::View<const double*, Kokkos::HostSpace, Kokkos::MemoryTraits<Kokkos::Unmanaged>> v(x.data(), x.size());
       flapfsi::linalg::detail::vertex_row(c, v, i, j, k, d, s);
@@ -348,21 +360,12 @@ TEST_CASE("the coarsest vertex level by LU: its matrix is vertex_row's, its solv
   // Dirichlet faces); with one level the V-cycle is then the exact solve. On a lattice whose
   // node counts stop halving early (23 per direction: 23 → 12, then 11 intervals are odd) the
   // coarsest level has 12³ nodes, where 40 sweeps leave its smooth error nearly untouched.
-  VertexLattice L;
-  L.nx = 9;
-  L.ny = 8;
-  L.nz = 7;
-  L.h = 0.37;
-  L.bc[1] = Boundary::dirichlet;  // x_hi
-  L.bc[2] = Boundary::dirichlet;  // y_lo
+  const VertexLattice L = mixed_lattice(9, 8, 7);
   const VertexCoeffs c = vertex_coeffs(L);
   const HostCsr A = vertex_csr(c);
   const auto m = static_cast<std::size_t>(L.size());
-  std::vector<double> x(m), b(m);
-  for (std::size_t i = 0; i < m; ++i) {
-    x[i] = std::sin(0.37 * static_cast<double>(i)) + 0.01 * static_cast<double>(i % 11);
-    b[i] = std::cos(0.23 * static_cast<double>(i));
-  }
+  std::vector<double> x, b;
+  mixed_fields(m, x, b);
   const std::vector<double> ax = A.multiply(x);
   Kokkos::View<const double*, Kokkos::HostSpace, Kokkos::MemoryTraits<Kokkos::Unmanaged>> xv(x.data(), m);
   double worst = 0.0;

@@ -53,3 +53,13 @@ def test_bad_input(tmp_path):
     make_run(b, 32, 0.6, False)
     r = run(b, "--label", "x", "--label", "y", check=False)
     assert r.returncode != 0 and "2 --label given for 1 runs" in r.stderr
+    # a case.toml without the lattice's cell count (the shared reader of scripts/flowrun.py)
+    c = str(tmp_path / "c")
+    make_run(c, 32, 0.6, False)
+    case = os.path.join(c, "case.toml")
+    with open(case) as f:
+        text = f.read().replace("cells = 32\n", "")
+    with open(case, "w") as f:
+        f.write(text)
+    r = run(c, check=False)
+    assert r.returncode != 0 and "has no flow.cells" in r.stderr

@@ -47,6 +47,20 @@ void apply_run(Index begin, Index end, const Index* cols, const double* w, const
     out[r] = s;
   }
 }
+
+// Asks for the cache lines of [begin, end) of each array ahead of their use (a hint only).
+inline void prefetch_range(const Index* cols, const double* w, Index begin, Index end) {
+#if defined(__GNUC__)
+  constexpr Index per_line = 64 / sizeof(double);
+  static_assert(sizeof(Index) == sizeof(double), "one stride for both arrays");
+  for (Index j = begin; j < end; j += per_line) {
+    __builtin_prefetch(cols + j);
+    __builtin_prefetch(w + j);
+  }
+#else
+  (void)cols, (void)w, (void)begin, (void)end;
+#endif
+}
 }  // namespace
 
 StencilSet::StencilSet(int dim) : dim_(dim) {
@@ -205,6 +219,15 @@ VecX StencilSet::apply(Operator op, const VecX& f) const {
 #pragma omp parallel for schedule(dynamic, 16) if (nrows > 8192)
   for (Index k = 0; k < nseg; ++k) {
     const Span& g = segments_[static_cast<std::size_t>(k)];
+    // The next segment's own rows, if it has them: their indices and weights lie between
+    // other runs' rows, so each such segment starts a new stream from memory; asked for now,
+    // they arrive while this segment is computed (a whole product on bench_flow's 2.2e6-node
+    // sphere grid, 1 thread: 0.85x the time, docs/benchmarks.md).
+    if (k + 1 < nseg && !segments_[static_cast<std::size_t>(k) + 1].shared) {
+      const Span& nx = segments_[static_cast<std::size_t>(k) + 1];
+      prefetch_range(cols_.data(), w.data(), offsets_[static_cast<std::size_t>(nx.begin)],
+                     offsets_[static_cast<std::size_t>(nx.end)]);
+    }
     if (!g.shared) {
       for (Index r = g.begin; r < g.end; ++r) {
         double s = 0.0;

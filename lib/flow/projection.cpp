@@ -95,6 +95,10 @@ void FlowParams::validate() const {
   FLAPFSI_CHECK(std::isfinite(pressure_forcing) && pressure_forcing >= 0.0 && pressure_forcing <= 1.0, ConfigError,
                 "flow: pressure_forcing must lie in [0, 1] (0: every pressure solve to its rtol), got {}",
                 pressure_forcing);
+  FLAPFSI_CHECK(extrapolation_order >= 0 && extrapolation_order <= 2, ConfigError,
+                "flow: extrapolation_order must be 0, 1 or 2 (the degree in time of the first "
+                "iterate's extrapolation), got {}",
+                extrapolation_order);
   FLAPFSI_CHECK(gfd_filter_sweeps >= 0 && gfd_filter_sweeps <= 50, ConfigError,
                 "flow: gfd_filter_sweeps must lie in [0, 50] (0: the filter's iterate half lagged), got {}",
                 gfd_filter_sweeps);
@@ -581,9 +585,9 @@ void ProjectionSolver::boundary_momentum_terms(const std::array<VecX, 3>& v, std
 void ProjectionSolver::initialise(const VectorField& u0, const ScalarField& p0, double t0) {
   FLAPFSI_CHECK(static_cast<bool>(u0), ConfigError, "flow: initialise needs a velocity field");
   const Index n = grid_.size();
-  // The state at t0 and, from the same functions, the one a step earlier: the scheme's
-  // extrapolations (boundary pressure data, first iterate) then start at second order when the
-  // fields are a known time-dependent solution, and reduce to a constant start otherwise.
+  // The state at t0 and, from the same functions, the two steps before it: the scheme's
+  // extrapolations (boundary pressure data, first iterate) then start at their full order when
+  // the fields are a known time-dependent solution, and reduce to a constant start otherwise.
   auto fill = [&](FlowState& s, double t) {
     for (int c = 0; c < 3; ++c) s.u[static_cast<std::size_t>(c)] = VecX::Zero(n);
     s.p = VecX::Zero(n);
@@ -599,15 +603,17 @@ void ProjectionSolver::initialise(const VectorField& u0, const ScalarField& p0, 
     s.step = 0;
     apply_velocity_boundary(s.u, t);
   };
+  fill(previous2_, t0 - 2.0 * dt_);
   fill(previous_, t0 - dt_);
   fill(state_, t0);
   if (params_.project_initial) {
     const double before = divergence().cwiseAbs().maxCoeff();
-    const int its = project(previous_.u, previous_.t) + project(state_.u, state_.t);
+    const int its = project(previous2_.u, previous2_.t) + project(previous_.u, previous_.t) +
+                    project(state_.u, state_.t);
     log::info("flow: initial velocity projected, max |div u| {:.3g} -> {:.3g} ({} pressure iterations)",
               before, divergence().cwiseAbs().maxCoeff(), its);
   }
-  have_previous_ = true;
+  have_previous_ = have_previous2_ = true;
   first_change_ = 0.0;
 }
 
@@ -693,16 +699,33 @@ StepReport ProjectionSolver::step() {
   if (filtering)
     for (int a = 0; a < dim; ++a) subtract_filter(state_.u[static_cast<std::size_t>(a)], 0.5, base[static_cast<std::size_t>(a)]);
 
-  // First iterate.
-  std::array<VecX, 3> u = state_.u;
-  if (params_.extrapolate && have_previous_) {
-    for (int a = 0; a < dim; ++a)
-      u[static_cast<std::size_t>(a)] = 2.0 * state_.u[static_cast<std::size_t>(a)] - previous_.u[static_cast<std::size_t>(a)];
+  // First iterate: u and q extrapolated in time (FlowParams::extrapolation_order; lower when
+  // the history is shorter), f(t^{n+1}) ≈ Σ_k c_k f(t^{n−k}).
+  const int order = std::min(params_.extrapolation_order, have_previous2_ ? 2 : have_previous_ ? 1 : 0);
+  const double c0 = order == 0 ? 1.0 : order == 1 ? 2.0 : 3.0;
+  const double c1 = order == 0 ? 0.0 : order == 1 ? -1.0 : -3.0;
+  const double c2 = order == 2 ? 1.0 : 0.0;
+  auto extrapolate = [&](const VecX& f0, const VecX& f1, const VecX& f2) {
+    VecX out(n);
+    parallel_rows(n, [&](Index i) {
+      double v = c0 * f0[i];
+      if (c1 != 0.0) v += c1 * f1[i];
+      if (c2 != 0.0) v += c2 * f2[i];
+      out[i] = v;
+    });
+    return out;
+  };
+  std::array<VecX, 3> u;
+  for (int a = 0; a < dim; ++a) {
+    const auto sa = static_cast<std::size_t>(a);
+    u[sa] = order == 0 ? state_.u[sa] : extrapolate(state_.u[sa], previous_.u[sa], previous2_.u[sa]);
   }
+  for (int a = dim; a < 3; ++a) u[static_cast<std::size_t>(a)] = state_.u[static_cast<std::size_t>(a)];
   apply_velocity_boundary(u, t1);
-  VecX phi = VecX::Zero(n);
-  if (!incremental) phi = state_.p_half;
-  else if (params_.extrapolate && have_previous_) phi = state_.p_half - previous_.p_half;
+  // φ: the total and relaxed forms solve for q^{n+1/2} itself, the incremental form for
+  // q^{n+1/2} − q^{n−1/2}.
+  VecX phi = order == 0 ? state_.p_half : extrapolate(state_.p_half, previous_.p_half, previous2_.p_half);
+  if (incremental) phi -= state_.p_half;
   std::array<VecX, 3> gp, ustar, unew;
   // Relaxed total form: τ, and D uⁿ (once per step).
   const double tau = relaxation_time();
@@ -948,6 +971,7 @@ StepReport ProjectionSolver::step() {
     previous_change = change;
     if (it == 0) first_change_ = change;
     change /= std::max(umax, params_.reference_velocity);
+    if (it == 0) rep.first_change = change;
     for (int a = 0; a < dim; ++a) std::swap(u[static_cast<std::size_t>(a)], unew[static_cast<std::size_t>(a)]);
     std::swap(phi, phinew);
     rep.iterations = it + 1;
@@ -985,6 +1009,8 @@ StepReport ProjectionSolver::step() {
                             rep.cfl, params_.cfl_max, umax, dt, grid_.h_min),
          at);
   }
+  std::swap(previous2_, previous_);  // (the storage of the oldest state is reused)
+  have_previous2_ = have_previous_;
   previous_ = state_;
   have_previous_ = true;
   state_.u = u;
@@ -1171,7 +1197,8 @@ std::size_t ProjectionSolver::memory_bytes() const {
   const std::size_t n = static_cast<std::size_t>(grid_.size());
   std::size_t b = grid_.stencils.memory_bytes();
   b += n * (sizeof(Vec3) * 2 + sizeof(NodeRole) + sizeof(NodeOrigin) + 2 * sizeof(int) + sizeof(double) + sizeof(Index));
-  b += n * sizeof(double) * (3 * 3 + 2);  // u, u^g, previous u (3 each in 3-D), p, previous p
+  // u (3 components), p and p^{n+1/2} of the state and the two before it; u^g
+  b += n * sizeof(double) * (3 * (3 + 2) + 3);
   const Pressure& P = *pressure_;
   b += P.A.values.size() * (sizeof(double) + sizeof(int)) + P.A.rowptr.size() * sizeof(int);
   if (P.lu) b += P.lu->memory_bytes();

@@ -120,6 +120,7 @@ std::vector<Section> schema(CaseConfig& c) {
         {"pressure_block_fill", &c.flow.pressure_block_fill},
         {"gfd_filter", &c.flow.gfd_filter},
         {"gfd_filter_sweeps", &c.flow.gfd_filter_sweeps},
+        {"extrapolation_order", &c.flow.extrapolation_order},
         {"relaxed_implicit_divergence", &c.flow.relaxed_implicit_divergence},
         {"gfd_filter_local_step", &c.flow.gfd_filter_local_step},
         {"momentum_forcing", &c.flow.momentum_forcing},
@@ -400,6 +401,9 @@ void CaseConfig::validate(const std::string& src) const {
                       std::pair{"flow.pressure_forcing", flow.pressure_forcing}})
     CASE_CHECK(std::isfinite(v) && v >= 0.0 && v <= 1.0, src, k,
                "must be in [0, 1] (0: every solve to its rtol), got {}", v);
+  CASE_CHECK(flow.extrapolation_order >= 0 && flow.extrapolation_order <= 2, src, "flow.extrapolation_order",
+             "must be 0, 1 or 2 (the degree in time of the first iterate's extrapolation), got {}",
+             flow.extrapolation_order);
   CASE_CHECK(flow.gfd_filter_sweeps >= 0 && flow.gfd_filter_sweeps <= 50, src, "flow.gfd_filter_sweeps",
              "must be in [0, 50] (0: the filter's iterate half lagged), got {}", flow.gfd_filter_sweeps);
   CASE_CHECK(flow.pressure_form == "auto" || flow.pressure_form == "incremental" || flow.pressure_form == "total" ||

@@ -82,6 +82,7 @@ flow::FlowParams make_flow_params(const CaseConfig& c) {
   p.momentum_sweeps = c.flow.momentum_sweeps;
   p.gfd_filter = c.flow.gfd_filter;
   p.gfd_filter_sweeps = c.flow.gfd_filter_sweeps;
+  p.extrapolation_order = c.flow.extrapolation_order;
   p.relaxed_implicit_divergence = c.flow.relaxed_implicit_divergence;
   p.gfd_filter_local_step = c.flow.gfd_filter_local_step;
   p.momentum_forcing = c.flow.momentum_forcing;

@@ -158,3 +158,51 @@ TEST_CASE("a relaxed-form iteration that cannot converge names the relaxation ti
   }
   CHECK(s.state().step == 0);
 }
+
+TEST_CASE("the first iterate's extrapolation: error of order degree + 1 in dt, fewer iterations, the same steps") {
+  // FlowParams::extrapolation_order: the first iterate is the last steps' u and q extrapolated
+  // in time; on a smooth flow its distance from the step's solution (the first iteration's
+  // change, StepReport::first_change) falls as dt^(degree + 1). The fixed point is not
+  // touched: the end states agree to the iteration tolerance. Both pressure forms: the
+  // Cartesian box (incremental, φ extrapolated) and the meshless patch (relaxed, q itself).
+  const TaylorGreen tg;
+  const double T = 0.4;
+  for (const bool patch : {false, true}) {
+    const FlowGrid grid = patch ? patch_grid(tg, 32) : make_box_grid(flapfsi_test::taylor_green_box(tg, 32));
+    double first[3][3] = {};  // [degree][dt]: the last step's first change
+    int iterations[3] = {0, 0, 0};  // at the finest dt
+    FlowState end[3];
+    const int steps[3] = {8, 16, 32};
+    for (int degree = 0; degree < 3; ++degree)
+      for (int k = 0; k < 3; ++k) {
+        FlowParams prm = tight_params();
+        prm.extrapolation_order = degree;
+        prm.reynolds = 1.0 / tg.nu;
+        prm.dt = T / steps[k];
+        ProjectionSolver s(grid, prm);
+        s.initialise([&](const Vec3& x, double t) { return tg.u(x, t); },
+                     [&](const Vec3& x, double t) { return tg.p(x, t); });
+        StepReport r;
+        for (int step = 0; step < steps[k]; ++step) {
+          r = s.step();
+          if (k == 2) iterations[degree] += r.iterations;
+        }
+        first[degree][k] = r.first_change;
+        if (k == 2) end[degree] = s.state();
+      }
+    for (int degree = 0; degree < 3; ++degree) {
+      const double p1 = order(first[degree][0], first[degree][1]), p2 = order(first[degree][1], first[degree][2]);
+      std::printf("TG %s, first iterate of degree %d: first change %.3e %.3e %.3e, orders %.2f %.2f; "
+                  "%d projection iterations in %d steps\n",
+                  patch ? "meshless patch" : "Cartesian", degree, first[degree][0], first[degree][1], first[degree][2],
+                  p1, p2, iterations[degree], steps[2]);
+      CHECK(p2 >= degree + 1 - 0.25);  // the expected order, less a quarter
+      double du = 0.0;
+      for (int c = 0; c < 2; ++c)
+        du = std::max(du, (end[degree].u[static_cast<std::size_t>(c)] - end[0].u[static_cast<std::size_t>(c)]).cwiseAbs().maxCoeff());
+      CHECK(du < 1e-8);  // the same steps: 100 x the iteration tolerance over 32 steps
+    }
+    CHECK(iterations[2] < iterations[1]);
+    CHECK(iterations[1] < iterations[0]);
+  }
+}

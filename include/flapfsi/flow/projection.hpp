@@ -140,8 +140,16 @@ struct FlowParams {
   /// u* = g + Δt/2 ∇φ on velocity boundaries (instead of u* = g): makes u^{n+1} = u* − Δt/2 ∇φ
   /// hold on every node at convergence, at the price of more projection iterations.
   bool boundary_correction = true;
-  /// Extrapolate 2uⁿ − u^{n−1} as the first iterate (fewer iterations).
-  bool extrapolate = true;
+  /// The projection iteration's first iterate: the velocity and the pressure of the last
+  /// steps extrapolated to the new step by a polynomial in time of this degree. 0: uⁿ and
+  /// q^{n−1/2}; 1: 2uⁿ − u^{n−1}; 2: 3uⁿ − 3u^{n−1} + u^{n−2} (the pressure likewise: q^{n+1/2}
+  /// in the total and relaxed forms, φ = q^{n+1/2} − q^{n−1/2} in the incremental form). Only
+  /// the iteration's start changes, not its fixed point (the step's result, to the iteration
+  /// tolerance). On a smooth flow the first iterate's error is O(Δt^(degree+1)), so fewer
+  /// iterations reach the tolerance: bench_flow's D/5 sphere takes 2.0 instead of 4.3 per step
+  /// (steps 61–63) with 2 against the scheme before 2026-12-18 (velocity linear, the relaxed
+  /// form's pressure not extrapolated; docs/method.md).
+  int extrapolation_order = 2;
   /// initialise() projects the initial velocity once, u0 ← u0 − G L⁻¹ D u0 (the discrete
   /// Poisson operator with homogeneous data: n·∇φ = 0 on velocity boundaries, φ = 0 on outflow),
   /// then applies the boundary values again. An impulsive start (u0 = U with no-slip on a body,
@@ -171,6 +179,9 @@ struct FlowState {
 struct StepReport {
   int iterations = 0;
   double change = 0.0;              ///< last max|Δu| (relative, see tolerance)
+  /// The first iteration's max|Δu| (relative): how far the extrapolated first iterate was from
+  /// the first update (FlowParams::extrapolation_order).
+  double first_change = 0.0;
   int pressure_iterations = 0;      ///< Krylov iterations in this step (0 for direct)
   int momentum_iterations = 0;      ///< BiCGStab iterations of implicit STEP 1 in this step
   double max_divergence = 0.0;      ///< max |∇·u^{n+1}| on fluid nodes
@@ -240,8 +251,10 @@ class ProjectionSolver {
   FlowParams params_;
   FlowState state_;
   FlowState previous_;
+  FlowState previous2_;     ///< the step before previous_ (FlowParams::extrapolation_order 2)
   std::array<VecX, 3> ug_;  ///< node velocity u^g (zero on a fixed grid)
   bool have_previous_ = false;
+  bool have_previous2_ = false;
   double first_change_ = 0.0;  ///< the last step's first-iteration max|Δu| (velocity units)
   double domain_diagonal_ = 1.0;  ///< of the nodes' bounding box (FlowParams::pressure_forcing)
   double dt_ = 0.0;

@@ -1,12 +1,14 @@
 // bench_flow: cost of the projection solver per node and time step, all inner iterations
 // included, with the split into momentum (STEP 1), pressure (STEP 2) and correction (STEP 3).
 //
-//   bench_flow [n3d ...] [--sphere cells] [--developed N] [--only NAME]
+//   bench_flow [n3d ...] [--sphere cells] [--developed N] [--only NAME] [--mg-sweeps PRE POST]
 //       3-D lid-driven cavities with n³ cells, (n+1)³ nodes (default 24 48; multigrid wants n
 //       divisible by a power of 2), and the Re = 100 sphere of examples/validation/sphere_re100
 //       with `cells` intervals across its 8 D wide sides (default 32: 54 000 nodes; 112 gives
 //       about 2.2·10⁶ nodes, the size); --only runs the cases whose name contains NAME (NAME$: exactly NAME);
-//       --developed N also times the sphere's steps N+1..N+3 (row sphere3d_re100_<cells>_after_N_steps)
+//       --developed N also times the sphere's steps N+1..N+3 (row sphere3d_re100_<cells>_after_N_steps);
+//       --mg-sweeps sets the multigrid's red-black sweeps before / after the coarse correction
+//       on every level (SolverParams::mg_pre_sweeps / mg_post_sweeps; default 2 2)
 //
 // Prints JSON: {"cases": [{"case", "dim", "nodes", "gfd_nodes", "pressure_solver", "first_step" (the
 // first timed step's number), "steps",
@@ -131,10 +133,16 @@ int main(int argc, char** argv) {
   std::vector<Index> sizes;
   Index sphere_cells = 32;
   long developed = 0;
+  linalg::SolverParams defaults;
+  int pre_sweeps = defaults.mg_pre_sweeps, post_sweeps = defaults.mg_post_sweeps;
   for (int a = 1; a < argc; ++a) {
     if (std::string(argv[a]) == "--sphere" && a + 1 < argc) sphere_cells = std::atol(argv[++a]);
     else if (std::string(argv[a]) == "--developed" && a + 1 < argc) developed = std::atol(argv[++a]);
     else if (std::string(argv[a]) == "--only" && a + 1 < argc) only = argv[++a];
+    else if (std::string(argv[a]) == "--mg-sweeps" && a + 2 < argc) {
+      pre_sweeps = std::atoi(argv[++a]);
+      post_sweeps = std::atoi(argv[++a]);
+    }
     else sizes.push_back(std::atol(argv[a]));
   }
   if (sizes.empty()) sizes = {24, 48};
@@ -159,7 +167,8 @@ int main(int argc, char** argv) {
     for (const char* pc : {"multigrid", "jacobi"}) {
       FlowParams p3 = prm;
       p3.pressure_solver = "krylov";
-      p3.krylov.with_type("bicgstab").with_preconditioner(pc).with_rtol(1e-8).with_max_iterations(20000);
+      p3.krylov.with_type("bicgstab").with_preconditioner(pc).with_rtol(1e-8).with_max_iterations(20000)
+          .with_mg_sweeps(pre_sweeps, post_sweeps);
       const std::string name = fmt::format("cavity3d_re100_{}", n);
       if (wanted(name)) rows.push_back(run_case(name, make_box_grid(cavity(3, n)), p3, Vec3::Zero(), 3, 3));
     }
@@ -169,7 +178,8 @@ int main(int argc, char** argv) {
                   fmt::format("sphere3d_re100_{}_lagged_iterate_terms", sphere_cells)})) {
     FlowParams ps = prm;
     ps.pressure_solver = "krylov";
-    ps.krylov.with_type("bicgstab").with_preconditioner("multigrid").with_rtol(1e-8).with_max_iterations(20000);
+    ps.krylov.with_type("bicgstab").with_preconditioner("multigrid").with_rtol(1e-8).with_max_iterations(20000)
+        .with_mg_sweeps(pre_sweeps, post_sweeps);
     const FlowGrid g = sphere_grid(sphere_cells);
     rows.push_back(run_case(fmt::format("sphere3d_re100_{}", sphere_cells), g, ps, Vec3(1.0, 0.0, 0.0), 2, 3,
                             developed));
@@ -191,7 +201,8 @@ int main(int argc, char** argv) {
     // of docs/validation.md converges with): exact LU against incomplete LU at two fills.
     FlowParams ps = prm;
     ps.pressure_solver = "krylov";
-    ps.krylov.with_type("bicgstab").with_preconditioner("multigrid").with_rtol(1e-8).with_max_iterations(20000);
+    ps.krylov.with_type("bicgstab").with_preconditioner("multigrid").with_rtol(1e-8).with_max_iterations(20000)
+        .with_mg_sweeps(pre_sweeps, post_sweeps);
     const FlowGrid g = sphere_grid(32, 0.2, 14);
     rows.push_back(run_case("sphere3d_re100_32_cloud_0.2h_block_lu", g, ps, Vec3(1.0, 0.0, 0.0), 2, 3));
     for (const int fill : {1, 3}) {

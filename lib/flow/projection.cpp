@@ -615,6 +615,7 @@ void ProjectionSolver::initialise(const VectorField& u0, const ScalarField& p0, 
   }
   have_previous_ = have_previous2_ = true;
   first_change_ = 0.0;
+  bc_terms_t_ = std::numeric_limits<double>::quiet_NaN();
 }
 
 int ProjectionSolver::project(std::array<VecX, 3>& u, double t) {
@@ -876,15 +877,22 @@ StepReport ProjectionSolver::step() {
           return grid_.conditions[static_cast<std::size_t>(grid_.boundary_of[static_cast<std::size_t>(i)])].velocity_dirichlet();
         });
         if (need) {
-          boundary_momentum_terms(state_.u, bc_terms);
+          std::array<VecX, 3> now;
+          boundary_momentum_terms(state_.u, now);
+          bc_terms = now;
           if (have_previous_) {
+            // u^{n−1}'s terms: the previous step's uⁿ terms when it computed them (the same values)
             std::array<VecX, 3> old;
-            boundary_momentum_terms(previous_.u, old);
+            const bool cached = previous_.t == bc_terms_t_;
+            if (!cached) boundary_momentum_terms(previous_.u, old);
+            const std::array<VecX, 3>& older = cached ? bc_terms_last_ : old;
             for (int a = 0; a < dim; ++a) {
               const auto sa = static_cast<std::size_t>(a);
-              parallel_rows(dirichlet_, [&](Index i) { bc_terms[sa][i] = 1.5 * bc_terms[sa][i] - 0.5 * old[sa][i]; });
+              parallel_rows(dirichlet_, [&](Index i) { bc_terms[sa][i] = 1.5 * now[sa][i] - 0.5 * older[sa][i]; });
             }
           }
+          bc_terms_last_ = std::move(now);  // the next step's older terms
+          bc_terms_t_ = state_.t;
         }
       }
       for (Index i : boundary_) {
@@ -991,8 +999,8 @@ StepReport ProjectionSolver::step() {
                      params_.max_iterations, rep.change, params_.tolerance),
          worst);
   }
-  const VecX p_half = incremental ? VecX(state_.p_half + phi) : phi;
-  const VecX p = p_half + 0.5 * (p_half - state_.p_half);  // extrapolated to t^{n+1}
+  VecX p_half = incremental ? VecX(state_.p_half + phi) : phi;
+  VecX p = p_half + 0.5 * (p_half - state_.p_half);  // extrapolated to t^{n+1}
   // Blow-up checks before the step is accepted.
   double umax = 0.0;
   Index at = -1;
@@ -1009,15 +1017,17 @@ StepReport ProjectionSolver::step() {
                             rep.cfl, params_.cfl_max, umax, dt, grid_.h_min),
          at);
   }
-  std::swap(previous2_, previous_);  // (the storage of the oldest state is reused)
+  // The history moves back by one step; the new state takes this step's fields (moves, no
+  // copies of the node fields).
+  previous2_ = std::move(previous_);
   have_previous2_ = have_previous_;
-  previous_ = state_;
+  previous_ = std::move(state_);
   have_previous_ = true;
-  state_.u = u;
-  state_.p = p;
-  state_.p_half = p_half;
+  state_.u = std::move(u);
+  state_.p = std::move(p);
+  state_.p_half = std::move(p_half);
   state_.t = t1;
-  ++state_.step;
+  state_.step = previous_.step + 1;
   const VecX div = divergence();
   for (Index i : fluid_) rep.max_divergence = std::max(rep.max_divergence, std::abs(div[i]));
   return rep;

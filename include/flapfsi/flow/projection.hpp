@@ -27,6 +27,7 @@
 #include "flapfsi/linalg/solver.hpp"
 
 #include <array>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -255,6 +256,10 @@ class ProjectionSolver {
   std::array<VecX, 3> ug_;  ///< node velocity u^g (zero on a fixed grid)
   bool have_previous_ = false;
   bool have_previous2_ = false;
+  /// boundary_momentum_terms of the state at time bc_terms_t_, kept for the next step, where
+  /// it is the older of the two terms extrapolated (used when previous_.t == bc_terms_t_).
+  std::array<VecX, 3> bc_terms_last_;
+  double bc_terms_t_ = std::numeric_limits<double>::quiet_NaN();
   double first_change_ = 0.0;  ///< the last step's first-iteration max|Δu| (velocity units)
   double domain_diagonal_ = 1.0;  ///< of the nodes' bounding box (FlowParams::pressure_forcing)
   double dt_ = 0.0;

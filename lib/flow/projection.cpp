@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <iterator>
 
 namespace flapfsi::flow {
 
@@ -46,6 +47,74 @@ std::vector<Index> stencil_support(const gfd::StencilSet& s, const std::vector<I
   for (Index i = 0; i < n; ++i)
     if (mark[static_cast<std::size_t>(i)]) out.push_back(i);
   return out;
+}
+
+// Several first-derivative stencil sums in one pass over the rows, each field value read once
+// for all operators (instead of one whole-field product per operator and field, each with its
+// own output field): fn(r, d) for every row r with d[c][a] = Σ_j w_c(r, j) value(a, col_j),
+// c < Dim the operators dx, dy(, dz), a < NF; Diagonal: only d[c][c] (a divergence, NF = Dim).
+// Each sum is formed term by term in the stencil's order from 0, as StencilSet::apply, so it
+// is bitwise apply(ops[c], f_a)[r]. Runs of rows sharing a pattern read it once.
+template <int Dim, int NF, bool Diagonal, class Value, class Fn>
+void derivative_sums(const gfd::StencilSet& st, const Value& value, const Fn& fn) {
+  static_assert(!Diagonal || NF == Dim, "a divergence has one field per direction");
+  const auto ops = gfd::node_operators(Dim);
+  const std::vector<gfd::StencilSet::Span>& spans = st.spans();
+  const auto nspans = static_cast<Index>(spans.size());
+  const Index n = st.rows();
+#pragma omp parallel for schedule(dynamic, 16) if (n > 8192)
+  for (Index k = 0; k < nspans; ++k) {
+    const gfd::StencilSet::Span& sp = spans[static_cast<std::size_t>(k)];
+    const double* w[Dim];
+    const Index* cols = nullptr;
+    Index m = 0;
+    for (Index r = sp.begin; r < sp.end; ++r) {
+      if (!sp.shared || r == sp.begin) {  // a run's rows read its first row's pattern
+        for (int c = 0; c < Dim; ++c) w[c] = st.weights(r, ops[static_cast<std::size_t>(c)]);
+        cols = st.neighbours(r);
+        m = st.row_size(r);
+      }
+      const Index shift = sp.shared ? r - sp.begin : 0;
+      double d[Dim][NF] = {};
+      for (Index j = 0; j < m; ++j) {
+        const Index col = cols[j] + shift;
+        if constexpr (Diagonal) {
+          for (int c = 0; c < Dim; ++c) d[c][c] += w[c][j] * value(c, col);
+        } else {
+          double v[NF];
+          for (int a = 0; a < NF; ++a) v[a] = value(a, col);
+          for (int c = 0; c < Dim; ++c)
+            for (int a = 0; a < NF; ++a) d[c][a] += w[c][j] * v[a];
+        }
+      }
+      fn(r, d);
+    }
+  }
+}
+
+// Σ_c D_c f_c (f_c = value(c, ·)) into out, summed over c in order from 0 as
+// VecX::Zero + apply(dx, f_0) + apply(dy, f_1) (+ apply(dz, f_2)).
+template <class Value>
+void divergence_sums(const gfd::StencilSet& st, int dim, const Value& value, VecX& out) {
+  out.resize(st.rows());
+  auto sum = [&](Index r, const auto& d) {
+    double s = 0.0;
+    for (std::size_t c = 0; c < std::size(d); ++c) s += d[c][c];
+    out[r] = s;
+  };
+  if (dim == 3) derivative_sums<3, 3, true>(st, value, sum);
+  else derivative_sums<2, 2, true>(st, value, sum);
+}
+
+// out[c] = D_c f for c < dim, one pass (bitwise apply(ops[c], f)).
+void gradient_sums(const gfd::StencilSet& st, int dim, const VecX& f, std::array<VecX, 3>& out) {
+  for (int c = 0; c < dim; ++c) out[static_cast<std::size_t>(c)].resize(st.rows());
+  auto value = [&](int, Index col) { return f[col]; };
+  auto store = [&](Index r, const auto& d) {
+    for (std::size_t c = 0; c < std::size(d); ++c) out[c][r] = d[c][0];
+  };
+  if (dim == 3) derivative_sums<3, 1, false>(st, value, store);
+  else derivative_sums<2, 1, false>(st, value, store);
 }
 }  // namespace
 
@@ -517,18 +586,21 @@ void ProjectionSolver::apply_velocity_boundary(std::array<VecX, 3>& u, double t)
 
 // out_a = −((u − u^g)·∇) u_a on every node.
 void ProjectionSolver::convective(const std::array<VecX, 3>& u, std::array<VecX, 3>& out) const {
+  // −Σ_c (u_c − u^g_c) D_c u_a, the terms in c order from 0 (one pass: derivative_sums)
   const int dim = grid_.dim;
-  const auto ops = gfd::node_operators(dim);
   const Index n = grid_.size();
-  for (int a = 0; a < dim; ++a) out[static_cast<std::size_t>(a)] = VecX::Zero(n);
-  for (int c = 0; c < dim; ++c) {
-    const auto sc = static_cast<std::size_t>(c);
+  for (int a = 0; a < dim; ++a) out[static_cast<std::size_t>(a)].resize(n);
+  auto value = [&](int a, Index col) { return u[static_cast<std::size_t>(a)][col]; };
+  auto combine = [&](Index r, const auto& d) {
     for (int a = 0; a < dim; ++a) {
-      const auto sa = static_cast<std::size_t>(a);
-      const VecX d = grid_.stencils.apply(ops[sc], u[sa]);
-      parallel_rows(n, [&](Index i) { out[sa][i] -= (u[sc][i] - ug_[sc][i]) * d[i]; });
+      double s = 0.0;
+      for (int c = 0; c < dim; ++c)
+        s -= (u[static_cast<std::size_t>(c)][r] - ug_[static_cast<std::size_t>(c)][r]) * d[c][a];
+      out[static_cast<std::size_t>(a)][r] = s;
     }
-  }
+  };
+  if (dim == 3) derivative_sums<3, 3, false>(grid_.stencils, value, combine);
+  else derivative_sums<2, 2, false>(grid_.stencils, value, combine);
 }
 
 void ProjectionSolver::boundary_momentum_terms(const std::array<VecX, 3>& v, std::array<VecX, 3>& out) const {
@@ -668,9 +740,9 @@ StepReport ProjectionSolver::step() {
   }
   std::array<VecX, 3> base, conv, gpn;
   convective(state_.u, conv);
+  gradient_sums(grid_.stencils, dim, state_.p_half, gpn);
   for (int a = 0; a < dim; ++a) {
     const auto sa = static_cast<std::size_t>(a);
-    gpn[sa] = grid_.stencils.apply(ops[sa], state_.p_half);
     const VecX lu = grid_.stencils.apply(lap, state_.u[sa]);
     base[sa] = VecX(n);
     const double half_dt = 0.5 * dt;
@@ -734,10 +806,8 @@ StepReport ProjectionSolver::step() {
   const double beta = tau > 0.0 ? 0.5 * dt / tau : 0.0;
   const bool compensate = tau > 0.0 && params_.relaxed_implicit_divergence;
   VecX div_n;
-  if (tau > 0.0) {
-    div_n = VecX::Zero(n);
-    for (int c = 0; c < dim; ++c) div_n += grid_.stencils.apply(ops[static_cast<std::size_t>(c)], state_.u[static_cast<std::size_t>(c)]);
-  }
+  if (tau > 0.0)
+    divergence_sums(grid_.stencils, dim, [&](int c, Index col) { return state_.u[static_cast<std::size_t>(c)][col]; }, div_n);
   rep.seconds_momentum += seconds_since(t_start);
 
   bool converged = false;
@@ -746,12 +816,10 @@ StepReport ProjectionSolver::step() {
   std::array<VecX, 3> bc_terms;
   bool gp_ready = false;  // ∇φ of the current φ, kept from the last correction
   double previous_change = 0.0;  // the last iteration's max|Δu|, velocity units (momentum_forcing)
-  VecX source_term(n);    // the field whose divergence is the Poisson source (one component)
   std::array<VecX, 3> filtered;  // see below
   for (int it = 0; it < params_.max_iterations; ++it) {
     auto t0 = Clock::now();
-    if (!gp_ready)
-      for (int a = 0; a < dim; ++a) gp[static_cast<std::size_t>(a)] = grid_.stencils.apply(ops[static_cast<std::size_t>(a)], phi);
+    if (!gp_ready) gradient_sums(grid_.stencils, dim, phi, gp);
     // STEP 1: point-Jacobi sweeps of the Crank–Nicolson momentum equation.
     std::array<VecX, 3> ut;  // the point-Jacobi sweeps' iterate
     if (!implicit_momentum) ut = u;
@@ -843,16 +911,14 @@ StepReport ProjectionSolver::step() {
     {
       // Source D u*/Δt; relaxed: D(u* − uⁿ)/Δt + D(uⁿ + u)/(2τ)
       //   = D(u*/Δt + u/(2τ)) + (1/(2τ) − 1/Δt) D uⁿ   (u the latest iterate; one divergence).
-      VecX div = VecX::Zero(n);
-      for (int c = 0; c < dim; ++c) {
-        const auto sc = static_cast<std::size_t>(c);
-        const double two_tau = 2.0 * tau;
-        parallel_rows(n, [&](Index i) {
-          source_term[i] = tau > 0.0 ? ustar[sc][i] / dt + u[sc][i] / two_tau : ustar[sc][i] / dt;
-        });
-        const VecX dc = grid_.stencils.apply(ops[sc], source_term);
-        parallel_rows(n, [&](Index i) { div[i] += dc[i]; });
-      }
+      VecX div;
+      const double two_tau = 2.0 * tau;
+      if (tau > 0.0)
+        divergence_sums(grid_.stencils, dim, [&](int c, Index col) {
+          return ustar[static_cast<std::size_t>(c)][col] / dt + u[static_cast<std::size_t>(c)][col] / two_tau;
+        }, div);
+      else
+        divergence_sums(grid_.stencils, dim, [&](int c, Index col) { return ustar[static_cast<std::size_t>(c)][col] / dt; }, div);
       if (tau > 0.0) {
         const double k = 0.5 / tau - 1.0 / dt;
         parallel_rows(n, [&](Index i) { div[i] += k * div_n[i]; });
@@ -936,9 +1002,9 @@ StepReport ProjectionSolver::step() {
 
     // STEP 3: correction.
     t0 = Clock::now();
+    gradient_sums(grid_.stencils, dim, phinew, gp);  // also the next iteration's ∇φ
     for (int a = 0; a < dim; ++a) {
       const auto sa = static_cast<std::size_t>(a);
-      gp[sa] = grid_.stencils.apply(ops[sa], phinew);  // also the next iteration's ∇φ
       unew[sa] = ustar[sa];
       parallel_rows(fluid_, [&](Index i) { unew[sa][i] -= dt * gp[sa][i]; });
     }
@@ -1159,9 +1225,8 @@ int ProjectionSolver::solve_momentum(const std::array<VecX, 3>& ut, const std::a
 }
 
 VecX ProjectionSolver::divergence() const {
-  const auto ops = gfd::node_operators(grid_.dim);
-  VecX d = VecX::Zero(grid_.size());
-  for (int c = 0; c < grid_.dim; ++c) d += grid_.stencils.apply(ops[static_cast<std::size_t>(c)], state_.u[static_cast<std::size_t>(c)]);
+  VecX d;
+  divergence_sums(grid_.stencils, grid_.dim, [&](int c, Index col) { return state_.u[static_cast<std::size_t>(c)][col]; }, d);
   return d;
 }
 

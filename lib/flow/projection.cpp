@@ -817,6 +817,7 @@ StepReport ProjectionSolver::step() {
   bool gp_ready = false;  // ∇φ of the current φ, kept from the last correction
   double previous_change = 0.0;  // the last iteration's max|Δu|, velocity units (momentum_forcing)
   std::array<VecX, 3> filtered;  // see below
+  std::array<VecX, 3> source;    // the fields whose divergence is the Poisson source
   for (int it = 0; it < params_.max_iterations; ++it) {
     auto t0 = Clock::now();
     if (!gp_ready) gradient_sums(grid_.stencils, dim, phi, gp);
@@ -911,14 +912,17 @@ StepReport ProjectionSolver::step() {
     {
       // Source D u*/Δt; relaxed: D(u* − uⁿ)/Δt + D(uⁿ + u)/(2τ)
       //   = D(u*/Δt + u/(2τ)) + (1/(2τ) − 1/Δt) D uⁿ   (u the latest iterate; one divergence).
+      // (the source field per node first: its divisions once per node, not once per stencil entry)
       VecX div;
       const double two_tau = 2.0 * tau;
-      if (tau > 0.0)
-        divergence_sums(grid_.stencils, dim, [&](int c, Index col) {
-          return ustar[static_cast<std::size_t>(c)][col] / dt + u[static_cast<std::size_t>(c)][col] / two_tau;
-        }, div);
-      else
-        divergence_sums(grid_.stencils, dim, [&](int c, Index col) { return ustar[static_cast<std::size_t>(c)][col] / dt; }, div);
+      for (int c = 0; c < dim; ++c) source[static_cast<std::size_t>(c)].resize(n);
+      parallel_rows(n, [&](Index i) {
+        for (int c = 0; c < dim; ++c) {
+          const auto sc = static_cast<std::size_t>(c);
+          source[sc][i] = tau > 0.0 ? ustar[sc][i] / dt + u[sc][i] / two_tau : ustar[sc][i] / dt;
+        }
+      });
+      divergence_sums(grid_.stencils, dim, [&](int c, Index col) { return source[static_cast<std::size_t>(c)][col]; }, div);
       if (tau > 0.0) {
         const double k = 0.5 / tau - 1.0 / dt;
         parallel_rows(n, [&](Index i) { div[i] += k * div_n[i]; });

@@ -33,6 +33,7 @@
 #include <algorithm>
 #include <chrono>
 #include <initializer_list>
+#include <cstdio>
 #include <cstdlib>
 #include <string>
 #include <vector>
@@ -139,9 +140,20 @@ int main(int argc, char** argv) {
     if (std::string(argv[a]) == "--sphere" && a + 1 < argc) sphere_cells = std::atol(argv[++a]);
     else if (std::string(argv[a]) == "--developed" && a + 1 < argc) developed = std::atol(argv[++a]);
     else if (std::string(argv[a]) == "--only" && a + 1 < argc) only = argv[++a];
-    else if (std::string(argv[a]) == "--mg-sweeps" && a + 2 < argc) {
-      pre_sweeps = std::atoi(argv[++a]);
-      post_sweeps = std::atoi(argv[++a]);
+    else if (std::string(argv[a]) == "--mg-sweeps") {
+      char* end0 = nullptr;
+      char* end1 = nullptr;
+      const long pre = a + 2 < argc ? std::strtol(argv[a + 1], &end0, 10) : -1;
+      const long post = a + 2 < argc ? std::strtol(argv[a + 2], &end1, 10) : -1;
+      if (pre < 0 || post < 0 || *end0 != '\0' || *end1 != '\0') {
+        std::fprintf(stderr, "bench_flow: --mg-sweeps expects two non-negative integers PRE POST (e.g. "
+                             "--mg-sweeps 2 2), got '%s %s'\n",
+                     a + 1 < argc ? argv[a + 1] : "", a + 2 < argc ? argv[a + 2] : "");
+        return 2;
+      }
+      pre_sweeps = static_cast<int>(pre);
+      post_sweeps = static_cast<int>(post);
+      a += 2;
     }
     else sizes.push_back(std::atol(argv[a]));
   }

@@ -48,6 +48,9 @@ TEST_CASE("bad flow input gets a clear error") {
   p = FlowParams{};
   p.gfd_filter_sweeps = -1;
   CHECK_THROWS_WITH(p.validate(), contains("gfd_filter_sweeps must lie in [0, 50]"));
+  p = FlowParams{};
+  p.extrapolation_order = 3;
+  CHECK_THROWS_WITH(p.validate(), contains("extrapolation_order must be 0, 1 or 2"));
   MeshlessPatch near_wall;
   near_wall.centre = Vec3(0.1, 0.5, 0.0);
   near_wall.radius = 0.3;

@@ -688,6 +688,7 @@ void ProjectionSolver::initialise(const VectorField& u0, const ScalarField& p0, 
   have_previous_ = have_previous2_ = true;
   first_change_ = 0.0;
   bc_terms_t_ = std::numeric_limits<double>::quiet_NaN();
+  div_state_t_ = std::numeric_limits<double>::quiet_NaN();
 }
 
 int ProjectionSolver::project(std::array<VecX, 3>& u, double t) {
@@ -740,7 +741,7 @@ StepReport ProjectionSolver::step() {
   }
   std::array<VecX, 3> base, conv, gpn;
   convective(state_.u, conv);
-  gradient_sums(grid_.stencils, dim, state_.p_half, gpn);
+  if (incremental) gradient_sums(grid_.stencils, dim, state_.p_half, gpn);  // ∇q^{n−1/2}: incremental form only
   for (int a = 0; a < dim; ++a) {
     const auto sa = static_cast<std::size_t>(a);
     const VecX lu = grid_.stencils.apply(lap, state_.u[sa]);
@@ -805,9 +806,12 @@ StepReport ProjectionSolver::step() {
   // β = Δt/(2τ): the weight of the iterate's divergence (see relaxed_implicit_divergence).
   const double beta = tau > 0.0 ? 0.5 * dt / tau : 0.0;
   const bool compensate = tau > 0.0 && params_.relaxed_implicit_divergence;
-  VecX div_n;
-  if (tau > 0.0)
-    divergence_sums(grid_.stencils, dim, [&](int c, Index col) { return state_.u[static_cast<std::size_t>(c)][col]; }, div_n);
+  // (the last step ended by computing it: kept, unless the state came from initialise)
+  const bool div_kept = div_state_t_ == state_.t;
+  VecX div_fresh;
+  if (tau > 0.0 && !div_kept)
+    divergence_sums(grid_.stencils, dim, [&](int c, Index col) { return state_.u[static_cast<std::size_t>(c)][col]; }, div_fresh);
+  const VecX& div_n = div_kept ? div_state_ : div_fresh;
   rep.seconds_momentum += seconds_since(t_start);
 
   bool converged = false;
@@ -1098,8 +1102,9 @@ StepReport ProjectionSolver::step() {
   state_.p_half = std::move(p_half);
   state_.t = t1;
   state_.step = previous_.step + 1;
-  const VecX div = divergence();
-  for (Index i : fluid_) rep.max_divergence = std::max(rep.max_divergence, std::abs(div[i]));
+  div_state_ = divergence();  // also the next step's D uⁿ
+  div_state_t_ = state_.t;
+  for (Index i : fluid_) rep.max_divergence = std::max(rep.max_divergence, std::abs(div_state_[i]));
   return rep;
 }
 
@@ -1276,8 +1281,9 @@ std::size_t ProjectionSolver::memory_bytes() const {
   const std::size_t n = static_cast<std::size_t>(grid_.size());
   std::size_t b = grid_.stencils.memory_bytes();
   b += n * (sizeof(Vec3) * 2 + sizeof(NodeRole) + sizeof(NodeOrigin) + 2 * sizeof(int) + sizeof(double) + sizeof(Index));
-  // u (3 components), p and p^{n+1/2} of the state and the two before it; u^g
-  b += n * sizeof(double) * (3 * (3 + 2) + 3);
+  // u (3 components), p and p^{n+1/2} of the state and the two before it; u^g; the kept
+  // boundary momentum terms (3) and divergence (1)
+  b += n * sizeof(double) * (3 * (3 + 2) + 3 + 3 + 1);
   const Pressure& P = *pressure_;
   b += P.A.values.size() * (sizeof(double) + sizeof(int)) + P.A.rowptr.size() * sizeof(int);
   if (P.lu) b += P.lu->memory_bytes();

@@ -260,6 +260,9 @@ class ProjectionSolver {
   /// it is the older of the two terms extrapolated (used when previous_.t == bc_terms_t_).
   std::array<VecX, 3> bc_terms_last_;
   double bc_terms_t_ = std::numeric_limits<double>::quiet_NaN();
+  /// D u of the state at time div_state_t_ (the end of the last step): the next step's D uⁿ.
+  VecX div_state_;
+  double div_state_t_ = std::numeric_limits<double>::quiet_NaN();
   double first_change_ = 0.0;  ///< the last step's first-iteration max|Δu| (velocity units)
   double domain_diagonal_ = 1.0;  ///< of the nodes' bounding box (FlowParams::pressure_forcing)
   double dt_ = 0.0;

@@ -6,7 +6,9 @@
 //       divisible by a power of 2), and the Re = 100 sphere of examples/validation/sphere_re100
 //       with `cells` intervals across its 8 D wide sides (default 32: 54 000 nodes; 112 gives
 //       about 2.2·10⁶ nodes, the size); --only runs the cases whose name contains NAME (NAME$: exactly NAME);
-//       --developed N also times the sphere's steps N+1..N+3 (row sphere3d_re100_<cells>_after_N_steps);
+//       --developed N also times the sphere's steps N+1..N+11 (row sphere3d_re100_<cells>_after_N_steps:
+//       one cycle of the predictive convergence test, FlowParams::convergence_rate_steps + 1 steps);
+//       --only may be given more than once (a case runs when its name matches one of them);
 //       --mg-sweeps sets the multigrid's red-black sweeps before / after the coarse correction
 //       on every level (SolverParams::mg_pre_sweeps / mg_post_sweeps; default 2 2)
 //
@@ -21,7 +23,9 @@
 // cylinder and the sphere start impulsively (u = U, no-slip on the body); their
 // "_projected_start" rows repeat them with FlowParams::project_initial, the sphere's
 // "_lagged_iterate_terms" row with FlowParams::relaxed_implicit_divergence off,
-// gfd_filter_sweeps = 0 and momentum_forcing = pressure_forcing = 0 (the scheme before 2026-12-17). The "_block_*" rows
+// gfd_filter_sweeps = 0 and momentum_forcing = pressure_forcing = 0 (the scheme before 2026-12-17),
+// its "_measured_change_test" rows with FlowParams::convergence_rate_steps = 0 (the iteration
+// stops on the measured change only, the rule before 2026-12-20). The "_block_*" rows
 // compare the exact and the incomplete block solve of the cloud rows (SolverParams::
 // mg_block_factor) on a finer sphere cloud.
 #include "flapfsi/core/kokkos_runtime.hpp"
@@ -43,11 +47,14 @@ using namespace flapfsi::flow;
 
 namespace {
 
-std::string only;  // --only: run the cases whose name contains it
+std::vector<std::string> only;  // --only (repeatable): run the cases whose name contains one of them
 // (a trailing '$' asks for the exact name)
 bool wanted(const std::string& name) {
-  if (!only.empty() && only.back() == '$') return name == only.substr(0, only.size() - 1);
-  return only.empty() || name.find(only) != std::string::npos;
+  if (only.empty()) return true;
+  return std::any_of(only.begin(), only.end(), [&](const std::string& o) {
+    if (!o.empty() && o.back() == '$') return name == o.substr(0, o.size() - 1);
+    return name.find(o) != std::string::npos;
+  });
 }
 // A group of cases sharing one grid: the grid is built only when one of them is wanted.
 bool wanted_any(std::initializer_list<std::string> names) {
@@ -87,10 +94,11 @@ std::string timed_row(const std::string& name, ProjectionSolver& s, const FlowPa
 }
 
 // `warm` untimed steps from u0, then `steps` timed ones. With developed > 0 the same solver
-// goes on, untimed, to step `developed` and times `steps` more: a second row, NAME_after_N_steps
-// (--developed: a start's first steps take more projection iterations than a developed flow's).
+// goes on, untimed, to step `developed` and times `late_steps` more (default `steps`): a second
+// row, NAME_after_N_steps (--developed: a start's first steps take more projection iterations
+// than a developed flow's).
 std::string run_case(const std::string& name, FlowGrid grid, FlowParams prm, const Vec3& u0, int warm, int steps,
-                     long developed = 0) {
+                     long developed = 0, int late_steps = 0) {
   const std::string late = fmt::format("{}_after_{}_steps", name, developed);
   if (!wanted(name) && !(developed > 0 && wanted(late))) return {};
   ProjectionSolver s(std::move(grid), prm);
@@ -99,7 +107,7 @@ std::string run_case(const std::string& name, FlowGrid grid, FlowParams prm, con
   std::string rows = timed_row(name, s, prm, steps);
   if (developed > 0) {
     while (s.state().step < developed) s.step();
-    rows += ",\n" + timed_row(late, s, prm, steps);
+    rows += ",\n" + timed_row(late, s, prm, late_steps > 0 ? late_steps : steps);
   }
   return rows;
 }
@@ -139,7 +147,7 @@ int main(int argc, char** argv) {
   for (int a = 1; a < argc; ++a) {
     if (std::string(argv[a]) == "--sphere" && a + 1 < argc) sphere_cells = std::atol(argv[++a]);
     else if (std::string(argv[a]) == "--developed" && a + 1 < argc) developed = std::atol(argv[++a]);
-    else if (std::string(argv[a]) == "--only" && a + 1 < argc) only = argv[++a];
+    else if (std::string(argv[a]) == "--only" && a + 1 < argc) only.emplace_back(argv[++a]);
     else if (std::string(argv[a]) == "--mg-sweeps") {
       char* end0 = nullptr;
       char* end1 = nullptr;
@@ -155,7 +163,22 @@ int main(int argc, char** argv) {
       post_sweeps = static_cast<int>(post);
       a += 2;
     }
-    else sizes.push_back(std::atol(argv[a]));
+    else {
+      char* end = nullptr;
+      const long n = std::strtol(argv[a], &end, 10);
+      if (n < 4 || *end != '\0') {
+        std::fprintf(stderr, "bench_flow: expected a 3-D cavity size (an integer >= 4) or one of --sphere CELLS, "
+                             "--developed N, --only NAME, --mg-sweeps PRE POST; got '%s' (see the comment at the "
+                             "top of bench/bench_flow.cpp)\n", argv[a]);
+        return 2;
+      }
+      sizes.push_back(n);
+    }
+  }
+  if (sphere_cells < 4 || developed < 0) {
+    std::fprintf(stderr, "bench_flow: --sphere expects an integer >= 4 and --developed one >= 0, got %ld and %ld\n",
+                 static_cast<long>(sphere_cells), developed);
+    return 2;
   }
   if (sizes.empty()) sizes = {24, 48};
   std::vector<std::string> rows;
@@ -187,14 +210,23 @@ int main(int argc, char** argv) {
   if (wanted_any({fmt::format("sphere3d_re100_{}", sphere_cells),
                   developed > 0 ? fmt::format("sphere3d_re100_{}_after_{}_steps", sphere_cells, developed) : "",
                   fmt::format("sphere3d_re100_{}_projected_start", sphere_cells),
-                  fmt::format("sphere3d_re100_{}_lagged_iterate_terms", sphere_cells)})) {
+                  fmt::format("sphere3d_re100_{}_lagged_iterate_terms", sphere_cells),
+                  fmt::format("sphere3d_re100_{}_measured_change_test", sphere_cells),
+                  developed > 0 ? fmt::format("sphere3d_re100_{}_measured_change_test_after_{}_steps", sphere_cells, developed) : ""})) {
     FlowParams ps = prm;
     ps.pressure_solver = "krylov";
     ps.krylov.with_type("bicgstab").with_preconditioner("multigrid").with_rtol(1e-8).with_max_iterations(20000)
         .with_mg_sweeps(pre_sweeps, post_sweeps);
     const FlowGrid g = sphere_grid(sphere_cells);
+    // The developed rows time convergence_rate_steps + 1 steps: one cycle of the predictive
+    // convergence test (the steps that use a measured rate and the one that measures it again).
+    const int late_steps = ps.convergence_rate_steps + 1;
     rows.push_back(run_case(fmt::format("sphere3d_re100_{}", sphere_cells), g, ps, Vec3(1.0, 0.0, 0.0), 2, 3,
-                            developed));
+                            developed, late_steps));
+    FlowParams pm = ps;  // stop on the measured change only (the rule before 2026-12-20)
+    pm.convergence_rate_steps = 0;
+    rows.push_back(run_case(fmt::format("sphere3d_re100_{}_measured_change_test", sphere_cells), g, pm,
+                            Vec3(1.0, 0.0, 0.0), 2, 3, developed, late_steps));
     FlowParams pl = ps;  // iterate terms lagged, exact inner solves (the scheme before 2026-12-17)
     pl.relaxed_implicit_divergence = false;
     pl.gfd_filter_sweeps = 0;

@@ -141,6 +141,9 @@ void FlowParams::validate() const {
                 "flow: max_iterations and momentum_sweeps must be >= 1, got {} and {}",
                 max_iterations, momentum_sweeps);
   FLAPFSI_CHECK(tolerance > 0.0, ConfigError, "flow: tolerance must be positive, got {}", tolerance);
+  FLAPFSI_CHECK(convergence_rate_steps >= 0, ConfigError,
+                "flow: convergence_rate_steps must be >= 0 (0: stop on the measured change only), got {}",
+                convergence_rate_steps);
   FLAPFSI_CHECK(std::isfinite(divergence_relaxation_time) && divergence_relaxation_time >= 0.0, ConfigError,
                 "flow: divergence_relaxation_time must be >= 0 (0 = h_min / reference_velocity), got {}",
                 divergence_relaxation_time);
@@ -687,6 +690,8 @@ void ProjectionSolver::initialise(const VectorField& u0, const ScalarField& p0, 
   }
   have_previous_ = have_previous2_ = true;
   first_change_ = 0.0;
+  rate_ = 1.0;
+  rate_step_ = -1;
   bc_terms_t_ = std::numeric_limits<double>::quiet_NaN();
   div_state_t_ = std::numeric_limits<double>::quiet_NaN();
 }
@@ -1050,18 +1055,29 @@ StepReport ProjectionSolver::step() {
       if (bad >= 0) fail("nan", "a velocity became NaN or infinite", bad);
       if (c_a > change) { change = c_a; worst = w_a; }
     }
+    // Contraction rate R (FlowParams::convergence_rate_steps), from the changes in velocity units.
+    const long this_step = state_.step + 1;
+    if (params_.convergence_rate_steps > 0 && it > 0 && previous_change > 0.0) {
+      rate_ = std::max(0.3 * rate_, change / previous_change);
+      rate_step_ = this_step;
+    }
+    const bool rate_usable = params_.convergence_rate_steps > 0 && rate_step_ >= 0 &&
+                             this_step - rate_step_ <= params_.convergence_rate_steps;
+    const double rate = rate_usable ? std::min(1.0, rate_) : 1.0;
     previous_change = change;
     if (it == 0) first_change_ = change;
     change /= std::max(umax, params_.reference_velocity);
     if (it == 0) rep.first_change = change;
+    rep.rate = rate;
     for (int a = 0; a < dim; ++a) std::swap(u[static_cast<std::size_t>(a)], unew[static_cast<std::size_t>(a)]);
     std::swap(phi, phinew);
     rep.iterations = it + 1;
     rep.change = change;
-    log::trace("flow step {} iteration {}: change {:.3e} at node {} ({} momentum, {} pressure Krylov iterations)",
-               state_.step + 1, it, change, worst, iteration_momentum, iteration_pressure);
+    log::trace("flow step {} iteration {}: change {:.3e} at node {}, rate {:.3g} ({} momentum, {} pressure Krylov iterations)",
+               this_step, it, change, worst, rate, iteration_momentum, iteration_pressure);
     rep.seconds_correct += seconds_since(t0);
-    if (change < params_.tolerance) {
+    // the measured change, or the one predicted for the next iteration
+    if (rate * change < params_.tolerance) {
       converged = true;
       break;
     }

@@ -121,6 +121,7 @@ std::vector<Section> schema(CaseConfig& c) {
         {"gfd_filter", &c.flow.gfd_filter},
         {"gfd_filter_sweeps", &c.flow.gfd_filter_sweeps},
         {"extrapolation_order", &c.flow.extrapolation_order},
+        {"convergence_rate_steps", &c.flow.convergence_rate_steps},
         {"relaxed_implicit_divergence", &c.flow.relaxed_implicit_divergence},
         {"gfd_filter_local_step", &c.flow.gfd_filter_local_step},
         {"momentum_forcing", &c.flow.momentum_forcing},
@@ -404,6 +405,9 @@ void CaseConfig::validate(const std::string& src) const {
   CASE_CHECK(flow.extrapolation_order >= 0 && flow.extrapolation_order <= 2, src, "flow.extrapolation_order",
              "must be 0, 1 or 2 (the degree in time of the first iterate's extrapolation), got {}",
              flow.extrapolation_order);
+  CASE_CHECK(flow.convergence_rate_steps >= 0, src, "flow.convergence_rate_steps",
+             "must be >= 0 (steps a measured contraction rate is used for; 0: stop on the measured change only), got {}",
+             flow.convergence_rate_steps);
   CASE_CHECK(flow.gfd_filter_sweeps >= 0 && flow.gfd_filter_sweeps <= 50, src, "flow.gfd_filter_sweeps",
              "must be in [0, 50] (0: the filter's iterate half lagged), got {}", flow.gfd_filter_sweeps);
   CASE_CHECK(flow.pressure_form == "auto" || flow.pressure_form == "incremental" || flow.pressure_form == "total" ||

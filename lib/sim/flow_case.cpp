@@ -83,6 +83,7 @@ flow::FlowParams make_flow_params(const CaseConfig& c) {
   p.gfd_filter = c.flow.gfd_filter;
   p.gfd_filter_sweeps = c.flow.gfd_filter_sweeps;
   p.extrapolation_order = c.flow.extrapolation_order;
+  p.convergence_rate_steps = c.flow.convergence_rate_steps;
   p.relaxed_implicit_divergence = c.flow.relaxed_implicit_divergence;
   p.gfd_filter_local_step = c.flow.gfd_filter_local_step;
   p.momentum_forcing = c.flow.momentum_forcing;

@@ -51,6 +51,9 @@ TEST_CASE("bad flow input gets a clear error") {
   p = FlowParams{};
   p.extrapolation_order = 3;
   CHECK_THROWS_WITH(p.validate(), contains("extrapolation_order must be 0, 1 or 2"));
+  p = FlowParams{};
+  p.convergence_rate_steps = -1;
+  CHECK_THROWS_WITH(p.validate(), contains("convergence_rate_steps must be >= 0"));
   MeshlessPatch near_wall;
   near_wall.centre = Vec3(0.1, 0.5, 0.0);
   near_wall.radius = 0.3;
@@ -405,8 +408,8 @@ TEST_CASE("projecting the initial velocity of an impulsive start removes part of
   // approximate (D G ≠ L) and the no-slip values set again afterwards leave the wall's vortex
   // sheet on the first layer (measured: max 5.30 -> 2.48, L2 19.4 -> 9.1). With the iterate
   // terms lagged (the scheme before 2026-12-17) the first three steps then need fewer
-  // projection iterations (measured 63 -> 56); with the default implicit iterate terms the
-  // iteration converges fast enough that the saving is gone (measured 37 -> 38), printed only.
+  // projection iterations (measured 64 -> 57); with the default implicit iterate terms the
+  // iteration converges fast enough that the saving is gone (measured 38 -> 39), printed only.
   const FlowGrid g = cylinder_start_grid();
   auto max_fluid_div = [&](const ProjectionSolver& s) {
     const VecX d = s.divergence();
@@ -455,6 +458,7 @@ TEST_CASE("implicit iterate terms and inexact inner solves keep the step's resul
     prm.reynolds = 100.0;
     prm.tolerance = 1e-9;
     if (k == 0) {  // the scheme before 2026-12-17
+      prm.convergence_rate_steps = 0;
       prm.relaxed_implicit_divergence = false;
       prm.gfd_filter_sweeps = 0;
       prm.momentum_forcing = 0.0;
@@ -474,9 +478,55 @@ TEST_CASE("implicit iterate terms and inexact inner solves keep the step's resul
     du = std::max(du, (end[0].u[static_cast<std::size_t>(c)] - end[1].u[static_cast<std::size_t>(c)]).cwiseAbs().maxCoeff());
   std::printf("implicit iterate terms, inexact solves: max |du| after 6 steps %.2e; projection iterations %d -> %d, "
               "momentum BiCGStab iterations %d -> %d\n", du, its[0], its[1], inner[0], inner[1]);
-  CHECK(du < 2e-8);  // 20 x the iteration tolerance, over 6 steps (measured 1.5e-9)
-  CHECK(its[1] < 0.75 * its[0]);  // measured 139 -> 88
+  CHECK(du < 2e-8);  // 20 x the iteration tolerance, over 6 steps (measured 3.0e-9)
+  CHECK(its[1] < 0.75 * its[0]);  // measured 136 -> 81
   CHECK(inner[1] < inner[0] / 2);
+  CHECK(end[1].u[0].allFinite());
+}
+
+TEST_CASE("the predictive convergence test stops earlier and keeps the converged steps") {
+  // FlowParams::convergence_rate_steps: the iteration also stops when min(1, R) · Δ, the change
+  // predicted for the next iteration from the measured contraction rate R, is below the
+  // tolerance. Thirty steps of the cylinder's impulsive start with the predictive test and
+  // with the measured change only, against a run converged to 1e-13: fewer iterations, and
+  // the predictive run stays as close to the converged one as the tolerance allows.
+  const FlowGrid g = cylinder_start_grid();
+  const int steps = 30;
+  FlowState end[3];
+  int its[3] = {0, 0, 0};
+  double max_rate = 0.0;
+  for (int k = 0; k < 3; ++k) {  // 0: measured change only, 1: predictive (the default), 2: reference
+    FlowParams prm;
+    prm.reynolds = 100.0;
+    prm.max_iterations = 200;
+    if (k == 0) prm.convergence_rate_steps = 0;
+    if (k == 2) {
+      prm.convergence_rate_steps = 0;
+      prm.tolerance = 1e-13;
+    }
+    CHECK(FlowParams{}.convergence_rate_steps == 10);
+    ProjectionSolver s(g, prm);
+    s.initialise([](const Vec3&, double) { return Vec3(1.0, 0.0, 0.0); });
+    for (int step = 0; step < steps; ++step) {
+      const StepReport r = s.step();
+      its[k] += r.iterations;
+      if (k == 0 || k == 2) CHECK(r.rate == 1.0);
+      if (k == 1) max_rate = std::max(max_rate, r.rate);
+    }
+    end[k] = s.state();
+  }
+  double du[2] = {0.0, 0.0};
+  for (int k = 0; k < 2; ++k)
+    for (int c = 0; c < 2; ++c)
+      du[k] = std::max(du[k], (end[k].u[static_cast<std::size_t>(c)] - end[2].u[static_cast<std::size_t>(c)]).cwiseAbs().maxCoeff());
+  const double tol = FlowParams{}.tolerance;
+  std::printf("predictive convergence test: projection iterations %d (measured change) -> %d (predictive), "
+              "%d at tolerance 1e-13; max |u - u_converged| after %d steps %.2e -> %.2e (tolerance %.0e), "
+              "largest rate used %.3g\n", its[0], its[1], its[2], steps, du[0], du[1], tol, max_rate);
+  CHECK(its[1] < its[0]);
+  CHECK(max_rate < 1.0);                // a contraction was measured and used
+  CHECK(du[1] < steps * tol);           // each step's accepted iterate within the tolerance
+  CHECK(du[1] < 10.0 * du[0] + tol);    // and not far from the measured-change rule's
   CHECK(end[1].u[0].allFinite());
 }
 

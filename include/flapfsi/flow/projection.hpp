@@ -59,6 +59,18 @@ struct FlowParams {
   double cfl_max = 2.0;
   int max_iterations = 50;         ///< projection iterations per step
   double tolerance = 1e-8;         ///< on max|Δu| / max(max|u|, reference_velocity)
+  /// The projection iteration also stops when the change predicted for the next iteration,
+  /// min(1, R) · max|Δu|, is below the tolerance, R the iteration's contraction rate measured
+  /// as R ← max(0.3 R, Δ_k / Δ_{k−1}) (the corrector convergence test of SUNDIALS' CVODE,
+  /// Hindmarsh et al. 2005; R starts at 1). The accepted iterate then differs from the one a
+  /// further iteration would give by about that predicted change, less than the tolerance.
+  /// R is kept from step to step and used already in the first iteration, for this many steps
+  /// after the one that measured it; then the test falls back to the measured change until a
+  /// step that iterates at least twice measures R again. On
+  /// a developed flow, where the second iteration only confirms the first (sphere at D/14:
+  /// Δ 2.9·10⁻⁶ then 9·10⁻⁹, R = 0.003, tolerance 10⁻⁶), most steps take one iteration.
+  /// 0: stop only on the measured change (the rule before 2026-12-18).
+  int convergence_rate_steps = 10;
   int momentum_sweeps = 2;         ///< point-Jacobi sweeps of STEP 1 per iteration
   /// STEP 1: "jacobi" (node-wise point-Jacobi sweeps, the paper's "done separately on each
   /// node"), "implicit" (one sparse solve per component with the Picard-linearised convection;
@@ -183,6 +195,9 @@ struct StepReport {
   /// The first iteration's max|Δu| (relative): how far the extrapolated first iterate was from
   /// the first update (FlowParams::extrapolation_order).
   double first_change = 0.0;
+  /// The contraction-rate estimate R the step's last convergence test used (1 when none was
+  /// measured yet or FlowParams::convergence_rate_steps is 0).
+  double rate = 1.0;
   int pressure_iterations = 0;      ///< Krylov iterations in this step (0 for direct)
   int momentum_iterations = 0;      ///< BiCGStab iterations of implicit STEP 1 in this step
   double max_divergence = 0.0;      ///< max |∇·u^{n+1}| on fluid nodes
@@ -264,6 +279,10 @@ class ProjectionSolver {
   VecX div_state_;
   double div_state_t_ = std::numeric_limits<double>::quiet_NaN();
   double first_change_ = 0.0;  ///< the last step's first-iteration max|Δu| (velocity units)
+  /// FlowParams::convergence_rate_steps: the contraction-rate estimate R and the step that
+  /// last measured it (rate_step_ < 0: never).
+  double rate_ = 1.0;
+  long rate_step_ = -1;
   double domain_diagonal_ = 1.0;  ///< of the nodes' bounding box (FlowParams::pressure_forcing)
   double dt_ = 0.0;
   std::unique_ptr<Pressure> pressure_;

@@ -117,6 +117,7 @@ struct CaseConfig {
     double gfd_filter = 0.01;
     int gfd_filter_sweeps = 3;            ///< the filter's iterate half, implicit (FlowParams::gfd_filter_sweeps)
     int extrapolation_order = 2;          ///< the first iterate's degree in time (FlowParams::extrapolation_order)
+    int convergence_rate_steps = 10;      ///< predictive convergence test (FlowParams::convergence_rate_steps)
     bool relaxed_implicit_divergence = true;  ///< FlowParams::relaxed_implicit_divergence
     bool gfd_filter_local_step = true;        ///< FlowParams::gfd_filter_local_step
     double momentum_forcing = 0.1;        ///< inexact momentum solves (FlowParams::momentum_forcing)

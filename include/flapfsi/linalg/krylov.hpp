@@ -42,13 +42,13 @@ double cg_update(double alpha, const Vector<Space>& p, const Vector<Space>& q,
       .v[0];
 }
 
-/// BiCGStab: p = r + beta (p − omega v).
+/// BiCGStab: p = r + beta (p_old − omega v) (p_old may be p itself).
 template <class Space>
 void bicgstab_direction(const Vector<Space>& r, double beta, double omega, const Vector<Space>& v,
-                        const Vector<Space>& p) {
+                        const Vector<Space>& p_old, const Vector<Space>& p) {
   Kokkos::parallel_for(
       "flapfsi::linalg::bicgstab_direction", Kokkos::RangePolicy<Space>(0, p.extent(0)),
-      KOKKOS_LAMBDA(const int i) { p(i) = r(i) + beta * (p(i) - omega * v(i)); });
+      KOKKOS_LAMBDA(const int i) { p(i) = r(i) + beta * (p_old(i) - omega * v(i)); });
 }
 
 /// s = r − alpha v; returns s·s.
@@ -325,31 +325,31 @@ class BiCGStab final : public KrylovSolver<Space> {
     const Vector<Space> r = this->work(0, n), rhat = this->work(1, n), p = this->work(2, n),
                         v = this->work(3, n), s = this->work(4, n), t = this->work(5, n);
     const bool identity = this->M_->is_identity();
-    const Vector<Space> ph = identity ? p : this->work(6, n);
     const Vector<Space> sh = identity ? s : this->work(7, n);
-    this->residual(A, b, x, r);
-    double rnorm = norm2<Space>(r);
+    // The first residual r₀ goes to r̂ (the shadow residual, r̂ = r₀) and serves as the
+    // iteration-1 residual and direction (p₁ = r₀) from there: no copies. r holds rₖ from
+    // the first full step on.
+    this->residual(A, b, x, rhat);
+    double rnorm = norm2<Space>(rhat);
     res.initial_residual = rnorm;
     this->record(res, rnorm);
     if (rnorm <= tgt) res.converged = true;
-    Kokkos::deep_copy(rhat, r);
     const double rhat_norm = rnorm;
     double rho = rnorm * rnorm, alpha = 1.0, omega = 1.0, rho_old = 1.0;
     for (int it = 1; !res.converged && it <= this->params_.max_iterations; ++it) {
       this->check_breakdown(rho, rhat_norm * rnorm, "rho", it, restart_advice);
       const double beta = (rho / rho_old) * (alpha / omega);
-      if (it == 1) {
-        Kokkos::deep_copy(p, r);
-      } else {
-        bicgstab_direction<Space>(r, beta, omega, v, p);
-      }
-      this->precondition(p, ph);
+      const Vector<Space> rk = it == 1 ? rhat : r;       // the current residual
+      const Vector<Space> pk = it == 1 ? rhat : p;       // the current direction
+      if (it > 1) bicgstab_direction<Space>(r, beta, omega, v, it == 2 ? rhat : p, p);
+      const Vector<Space> ph = identity ? pk : this->work(6, n);
+      if (!identity) this->precondition(pk, ph);
       A.apply(ph, v);
       const SumN<2> rv = dot_pair<Space>(v, rhat);  // {v.rhat, v.v}
       this->check_breakdown(rv.v[0], rhat_norm * std::sqrt(rv.v[1]), "(rhat, v)", it,
                             restart_advice);
       alpha = rho / rv.v[0];
-      const double snorm = std::sqrt(bicgstab_half_step<Space>(r, alpha, v, s));
+      const double snorm = std::sqrt(bicgstab_half_step<Space>(rk, alpha, v, s));
       this->check_finite(snorm, "||s||", it);
       res.iterations = it;
       if (snorm <= tgt) {

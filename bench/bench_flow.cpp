@@ -2,6 +2,7 @@
 // included, with the split into momentum (STEP 1), pressure (STEP 2) and correction (STEP 3).
 //
 //   bench_flow [n3d ...] [--sphere cells] [--developed N] [--only NAME] [--mg-sweeps PRE POST]
+//              [--pressure-krylov bicgstab|gmres|cg]
 //       3-D lid-driven cavities with n³ cells, (n+1)³ nodes (default 24 48; multigrid wants n
 //       divisible by a power of 2), and the Re = 100 sphere of examples/validation/sphere_re100
 //       with `cells` intervals across its 8 D wide sides (default 32: 54 000 nodes; 112 gives
@@ -10,7 +11,8 @@
 //       one cycle of the predictive convergence test, FlowParams::convergence_rate_steps + 1 steps);
 //       --only may be given more than once (a case runs when its name matches one of them);
 //       --mg-sweeps sets the multigrid's red-black sweeps before / after the coarse correction
-//       on every level (SolverParams::mg_pre_sweeps / mg_post_sweeps; default 2 2)
+//       on every level (SolverParams::mg_pre_sweeps / mg_post_sweeps; default 2 2);
+//       --pressure-krylov the Krylov method of the 3-D pressure solves (default bicgstab)
 //
 // Prints JSON: {"cases": [{"case", "dim", "nodes", "gfd_nodes", "pressure_solver", "first_step" (the
 // first timed step's number), "steps",
@@ -144,10 +146,19 @@ int main(int argc, char** argv) {
   long developed = 0;
   linalg::SolverParams defaults;
   int pre_sweeps = defaults.mg_pre_sweeps, post_sweeps = defaults.mg_post_sweeps;
+  std::string pressure_krylov = "bicgstab";
   for (int a = 1; a < argc; ++a) {
     if (std::string(argv[a]) == "--sphere" && a + 1 < argc) sphere_cells = std::atol(argv[++a]);
     else if (std::string(argv[a]) == "--developed" && a + 1 < argc) developed = std::atol(argv[++a]);
     else if (std::string(argv[a]) == "--only" && a + 1 < argc) only.emplace_back(argv[++a]);
+    else if (std::string(argv[a]) == "--pressure-krylov" && a + 1 < argc) {
+      pressure_krylov = argv[++a];
+      if (pressure_krylov != "bicgstab" && pressure_krylov != "gmres" && pressure_krylov != "cg") {
+        std::fprintf(stderr, "bench_flow: --pressure-krylov expects bicgstab, gmres or cg, got '%s'\n",
+                     pressure_krylov.c_str());
+        return 2;
+      }
+    }
     else if (std::string(argv[a]) == "--mg-sweeps") {
       char* end0 = nullptr;
       char* end1 = nullptr;
@@ -202,7 +213,7 @@ int main(int argc, char** argv) {
     for (const char* pc : {"multigrid", "jacobi"}) {
       FlowParams p3 = prm;
       p3.pressure_solver = "krylov";
-      p3.krylov.with_type("bicgstab").with_preconditioner(pc).with_rtol(1e-8).with_max_iterations(20000)
+      p3.krylov.with_type(pressure_krylov).with_preconditioner(pc).with_rtol(1e-8).with_max_iterations(20000)
           .with_mg_sweeps(pre_sweeps, post_sweeps);
       const std::string name = fmt::format("cavity3d_re100_{}", n);
       if (wanted(name)) rows.push_back(run_case(name, make_box_grid(cavity(3, n)), p3, Vec3::Zero(), 3, 3));
@@ -215,7 +226,7 @@ int main(int argc, char** argv) {
                   developed > 0 ? fmt::format("sphere3d_re100_{}_measured_change_test_after_{}_steps", sphere_cells, developed) : ""})) {
     FlowParams ps = prm;
     ps.pressure_solver = "krylov";
-    ps.krylov.with_type("bicgstab").with_preconditioner("multigrid").with_rtol(1e-8).with_max_iterations(20000)
+    ps.krylov.with_type(pressure_krylov).with_preconditioner("multigrid").with_rtol(1e-8).with_max_iterations(20000)
         .with_mg_sweeps(pre_sweeps, post_sweeps);
     const FlowGrid g = sphere_grid(sphere_cells);
     // The developed rows time convergence_rate_steps + 1 steps: one cycle of the predictive
@@ -245,7 +256,7 @@ int main(int argc, char** argv) {
     // of docs/validation.md converges with): exact LU against incomplete LU at two fills.
     FlowParams ps = prm;
     ps.pressure_solver = "krylov";
-    ps.krylov.with_type("bicgstab").with_preconditioner("multigrid").with_rtol(1e-8).with_max_iterations(20000)
+    ps.krylov.with_type(pressure_krylov).with_preconditioner("multigrid").with_rtol(1e-8).with_max_iterations(20000)
         .with_mg_sweeps(pre_sweeps, post_sweeps);
     const FlowGrid g = sphere_grid(32, 0.2, 14);
     rows.push_back(run_case("sphere3d_re100_32_cloud_0.2h_block_lu", g, ps, Vec3(1.0, 0.0, 0.0), 2, 3));

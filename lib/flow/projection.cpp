@@ -341,12 +341,15 @@ struct ProjectionSolver::Pressure {
 
 // Implicit STEP 1 (ProjectionSolver::solve_momentum): the matrix pattern (the stencil rows;
 // one entry on velocity rows), the matrix, its solver and vectors, made on the first call.
+// The components share the matrix and are solved as one system A ⊗ I_dim on interleaved
+// vectors (entry dim·i + a: component a at node i).
 struct ProjectionSolver::Momentum {
   enum Kind : char { fluid, velocity, zero_gradient };
   std::vector<char> kind;
-  std::unique_ptr<linalg::CsrMatrix<linalg::DefaultSpace>> op;  // its values are refilled in place
+  std::shared_ptr<linalg::CsrMatrix<linalg::DefaultSpace>> op;  // its values are refilled in place
+  std::unique_ptr<linalg::InterleavedCsr<linalg::DefaultSpace>> op_components;  // op ⊗ I_dim
   std::unique_ptr<linalg::LinearSolver<linalg::DefaultSpace>> solver;
-  linalg::Vector<linalg::DefaultSpace> b, x;
+  linalg::Vector<linalg::DefaultSpace> b, x;  // interleaved, dim·n
 };
 
 ProjectionSolver::ProjectionSolver(FlowGrid grid, FlowParams params)
@@ -1128,6 +1131,10 @@ StepReport ProjectionSolver::step() {
 //   fluid rows      v − Δt/2 [ν ∇²v − ((ũ − u^g)·∇) v] = base − Δt ∇φ   (Picard: ũ the iterate)
 //   velocity rows   v = g(t^{n+1});   zero-gradient rows  n·∇v = 0.
 // Every Picard iteration refills the matrix values in parallel (pattern made on the first call).
+// The matrix is the same for every component: the dim systems are solved as one, A ⊗ I_dim on
+// interleaved vectors (linalg::InterleavedCsr; the matrix read once per product for all
+// components; before 2026-12-20 one BiCGStab per component). Its stopping test is on the
+// combined residual's 2-norm, which bounds every component's residual.
 int ProjectionSolver::solve_momentum(const std::array<VecX, 3>& ut, const std::array<VecX, 3>& base,
                                      const std::array<VecX, 3>& gp, double t1, std::array<VecX, 3>& v,
                                      double atol) {
@@ -1158,14 +1165,15 @@ int ProjectionSolver::solve_momentum(const std::array<VecX, 3>& ut, const std::a
     }
     A.values.assign(A.colind.size(), 0.0);
     for (Index i = 0; i < n; ++i) A.values[static_cast<std::size_t>(A.rowptr[static_cast<std::size_t>(i)])] = 1.0;
-    M->op = std::make_unique<linalg::CsrMatrix<linalg::DefaultSpace>>(std::move(A));
+    M->op = std::make_shared<linalg::CsrMatrix<linalg::DefaultSpace>>(std::move(A));
+    M->op_components = std::make_unique<linalg::InterleavedCsr<linalg::DefaultSpace>>(M->op, dim);
     const linalg::SolverParams sp = linalg::SolverParams{}.with_type("bicgstab").with_preconditioner("jacobi")
                                         .with_rtol(params_.momentum_rtol).with_max_iterations(2000)
                                         .with_null_space("none").with_record_history(false)
                                         .with_true_residual(false);  // the projection iteration checks the result
     M->solver = linalg::make_solver<linalg::DefaultSpace>(sp);
-    M->b = linalg::Vector<linalg::DefaultSpace>("flapfsi::flow::momentum_b", static_cast<std::size_t>(n));
-    M->x = linalg::Vector<linalg::DefaultSpace>("flapfsi::flow::momentum_x", static_cast<std::size_t>(n));
+    M->b = linalg::Vector<linalg::DefaultSpace>("flapfsi::flow::momentum_b", static_cast<std::size_t>(n * dim));
+    M->x = linalg::Vector<linalg::DefaultSpace>("flapfsi::flow::momentum_x", static_cast<std::size_t>(n * dim));
     momentum_ = std::move(M);
   }
   Momentum& M = *momentum_;
@@ -1174,7 +1182,7 @@ int ProjectionSolver::solve_momentum(const std::array<VecX, 3>& ut, const std::a
   for (std::size_t b = 0; b < boundary_.size(); ++b)
     if (boundary_kind_[b] != BoundaryKind::zero_gradient) g[b] = boundary_velocity(b, t1);
   // Values of the Picard matrix, in place; velocity rows keep their 1.
-  const std::vector<int>& rowptr = M.op->host_csr().rowptr;
+  const std::vector<int>& rowptr = M.op->host_rowptr();
   // By spans of the stencils: the rows of a run share its first row's weights, which then stay
   // in cache instead of being streamed row by row (the lattice's rows are such runs).
   const std::vector<gfd::StencilSet::Span>& spans = grid_.stencils.spans();
@@ -1218,35 +1226,37 @@ int ProjectionSolver::solve_momentum(const std::array<VecX, 3>& ut, const std::a
   });
   auto bh = Kokkos::create_mirror_view(M.b);
   auto xh = Kokkos::create_mirror_view(M.x);
-  int iterations = 0;
-  for (int a = 0; a < dim; ++a) {
-    const auto sa = static_cast<std::size_t>(a);
-    parallel_rows(n, [&](Index i) {
-      bh(i) = M.kind[static_cast<std::size_t>(i)] == Momentum::fluid ? base[sa][i] - dt * gp[sa][i] : 0.0;
-      xh(i) = ut[sa][i];
-    });
-    for (std::size_t b = 0; b < boundary_.size(); ++b)
-      if (boundary_kind_[b] != BoundaryKind::zero_gradient) bh(boundary_[b]) = g[b][a];
-    Kokkos::deep_copy(M.b, bh);
-    Kokkos::deep_copy(M.x, xh);
-    linalg::SolveResult r;
-    try {
-      r = M.solver->solve(*M.op, M.b, M.x);
-    } catch (const NumericalError& e) {  // a Krylov breakdown: the iterate has run away
-      fail("momentum", fmt::format("the implicit momentum solve (component {}) failed: {}; reduce dt", a, e.message()), -1);
+  parallel_rows(n, [&](Index i) {
+    const bool fluid = M.kind[static_cast<std::size_t>(i)] == Momentum::fluid;
+    for (int a = 0; a < dim; ++a) {
+      const auto sa = static_cast<std::size_t>(a);
+      bh(dim * i + a) = fluid ? base[sa][i] - dt * gp[sa][i] : 0.0;
+      xh(dim * i + a) = ut[sa][i];
     }
-    if (!r.converged) {
-      fail("momentum", fmt::format("the implicit momentum solve (component {}) did not converge: relative "
-                                   "residual {:.3e} after {} BiCGStab iterations; reduce dt",
-                                   a, r.relative_residual, r.iterations),
-           -1);
-    }
-    iterations += r.iterations;
-    Kokkos::deep_copy(xh, M.x);
-    v[sa] = VecX(n);
-    parallel_rows(n, [&](Index i) { v[sa][i] = xh(i); });
+  });
+  for (std::size_t b = 0; b < boundary_.size(); ++b)
+    if (boundary_kind_[b] != BoundaryKind::zero_gradient)
+      for (int a = 0; a < dim; ++a) bh(dim * boundary_[b] + a) = g[b][a];
+  Kokkos::deep_copy(M.b, bh);
+  Kokkos::deep_copy(M.x, xh);
+  linalg::SolveResult r;
+  try {
+    r = M.solver->solve(*M.op_components, M.b, M.x);
+  } catch (const NumericalError& e) {  // a Krylov breakdown: the iterate has run away
+    fail("momentum", fmt::format("the implicit momentum solve failed: {}; reduce dt", e.message()), -1);
   }
-  return iterations;
+  if (!r.converged) {
+    fail("momentum", fmt::format("the implicit momentum solve did not converge: relative residual {:.3e} "
+                                 "after {} BiCGStab iterations; reduce dt",
+                                 r.relative_residual, r.iterations),
+         -1);
+  }
+  Kokkos::deep_copy(xh, M.x);
+  for (int a = 0; a < dim; ++a) v[static_cast<std::size_t>(a)] = VecX(n);
+  parallel_rows(n, [&](Index i) {
+    for (int a = 0; a < dim; ++a) v[static_cast<std::size_t>(a)][i] = xh(dim * i + a);
+  });
+  return r.iterations;
 }
 
 VecX ProjectionSolver::divergence() const {

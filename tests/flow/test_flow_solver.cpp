@@ -478,7 +478,7 @@ TEST_CASE("implicit iterate terms and inexact inner solves keep the step's resul
     du = std::max(du, (end[0].u[static_cast<std::size_t>(c)] - end[1].u[static_cast<std::size_t>(c)]).cwiseAbs().maxCoeff());
   std::printf("implicit iterate terms, inexact solves: max |du| after 6 steps %.2e; projection iterations %d -> %d, "
               "momentum BiCGStab iterations %d -> %d\n", du, its[0], its[1], inner[0], inner[1]);
-  CHECK(du < 2e-8);  // 20 x the iteration tolerance, over 6 steps (measured 3.0e-9)
+  CHECK(du < 2e-8);  // 20 x the iteration tolerance, over 6 steps (measured 3.3e-9)
   CHECK(its[1] < 0.75 * its[0]);  // measured 136 -> 81
   CHECK(inner[1] < inner[0] / 2);
   CHECK(end[1].u[0].allFinite());

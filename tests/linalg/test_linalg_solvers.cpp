@@ -489,3 +489,67 @@ TEST_CASE("IncompleteLu: exact with room for every fill-in, an approximate inver
   CHECK_THROWS_AS(SolverParams{}.with_mg_block_ilut(0, 1e-4).validate(), flapfsi::ConfigError);
   CHECK_NOTHROW(SolverParams{}.with_mg_block_factor("ilut").validate());
 }
+
+TEST_CASE("K systems with one matrix as A (x) I_K on interleaved vectors: products, diagonal, BiCGStab vs direct") {
+  // linalg::InterleavedCsr (the flow solver's momentum components): entry K i + c is
+  // component c of row i. Its product and diagonal equal the matrix's on each component
+  // (bitwise: the same sums in the same order), its assembled form is A (x) I_K, and one
+  // Jacobi-BiCGStab solve of the interleaved system agrees with K direct solves.
+  const HostCsr a = convection_diffusion(24, 30.0, -12.0);
+  const auto A = std::make_shared<CsrMatrix<Space>>(a);
+  const Index n = a.rows;
+  for (const int K : {1, 2, 3}) {
+    const InterleavedCsr<Space> AK(A, K);
+    REQUIRE(AK.rows() == K * n);
+    std::vector<std::vector<double>> xc(static_cast<std::size_t>(K)), bc(static_cast<std::size_t>(K));
+    std::vector<double> x(static_cast<std::size_t>(K * n)), b(static_cast<std::size_t>(K * n));
+    for (int c = 0; c < K; ++c) {
+      xc[static_cast<std::size_t>(c)] = make_rhs(n, 0.7 * c);
+      bc[static_cast<std::size_t>(c)] = make_rhs(n, 1.3 + 0.4 * c);
+      for (Index i = 0; i < n; ++i) {
+        x[static_cast<std::size_t>(K * i + c)] = xc[static_cast<std::size_t>(c)][static_cast<std::size_t>(i)];
+        b[static_cast<std::size_t>(K * i + c)] = bc[static_cast<std::size_t>(c)][static_cast<std::size_t>(i)];
+      }
+    }
+    Vector<Space> y("y", static_cast<std::size_t>(K * n)), yc("yc", static_cast<std::size_t>(n));
+    AK.apply(to_view<Space>(x), y);
+    const auto yh = to_host(y);
+    Vector<Space> d("d", static_cast<std::size_t>(K * n)), dc("dc", static_cast<std::size_t>(n));
+    AK.diagonal(d);
+    A->diagonal(dc);
+    const auto dh = to_host(d), dch = to_host(dc);
+    const std::vector<double> yref = AK.to_host_csr().multiply(x);
+    bool same = true, same_diag = true;
+    double assembled = 0.0;
+    for (int c = 0; c < K; ++c) {
+      A->apply(to_view<Space>(xc[static_cast<std::size_t>(c)]), yc);
+      const auto ych = to_host(yc);
+      for (Index i = 0; i < n; ++i) {
+        const auto k = static_cast<std::size_t>(K * i + c);
+        same = same && yh[k] == ych[static_cast<std::size_t>(i)];
+        same_diag = same_diag && dh[k] == dch[static_cast<std::size_t>(i)];
+        assembled = std::max(assembled, std::abs(yref[k] - yh[k]) / (1.0 + std::abs(yh[k])));
+      }
+    }
+    CHECK(same);
+    CHECK(same_diag);
+    CHECK(assembled < 1e-13);
+    auto solver = make_solver<Space>(SolverParams{}.with_type("bicgstab").with_preconditioner("jacobi").with_rtol(1e-11)
+                                         .with_max_iterations(2000));
+    Vector<Space> xs("xs", static_cast<std::size_t>(K * n));
+    const SolveResult r = solver->solve(AK, to_view<Space>(b), xs);
+    REQUIRE(r.converged);
+    const auto xsh = to_host(xs);
+    double err = 0.0;
+    for (int c = 0; c < K; ++c) {
+      const std::vector<double> ref = direct_solve_host(a, bc[static_cast<std::size_t>(c)], DirectMethod::umfpack);
+      std::vector<double> got(static_cast<std::size_t>(n));
+      for (Index i = 0; i < n; ++i) got[static_cast<std::size_t>(i)] = xsh[static_cast<std::size_t>(K * i + c)];
+      err = std::max(err, rel_diff(got, ref));
+    }
+    flapfsi::log::info("A (x) I_{}: {} BiCGStab iterations, max relative error vs direct {:.2e}", K, r.iterations, err);
+    CHECK(err < 1e-8);
+  }
+  CHECK_THROWS_AS(InterleavedCsr<Space>(A, 4), DimensionError);
+  CHECK_THROWS_AS(InterleavedCsr<Space>(nullptr, 2), DimensionError);
+}

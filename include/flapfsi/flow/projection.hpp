@@ -8,7 +8,7 @@
 // or in total, q^{n+1/2} = φ (FlowParams::pressure_form):
 //   STEP 1  u* = uⁿ + Δt/2 [F(u^{n+1}) + F(uⁿ)] [− Δt ∇q^{n−1/2}],  F(u) = −((u − u^g)·∇)u + ∇²u/Re,
 //           on fluid nodes, F(u^{n+1}) at the latest iterate: node-wise point-Jacobi or one sparse
-//           solve per component (FlowParams::momentum); velocity-boundary nodes
+//           solve for all components (FlowParams::momentum); velocity-boundary nodes
 //           u* = g + Δt ∇φ, so that u^{n+1} = g there once the iteration has converged;
 //   STEP 2  ∇²φ = (1/Δt) ∇·u* on fluid nodes (relaxed total form: (1/Δt) ∇·(u* − uⁿ) +
 //           ∇·(uⁿ + u^{n+1})/(2τ)); on boundary nodes the condition of
@@ -73,7 +73,8 @@ struct FlowParams {
   int convergence_rate_steps = 10;
   int momentum_sweeps = 2;         ///< point-Jacobi sweeps of STEP 1 per iteration
   /// STEP 1: "jacobi" (node-wise point-Jacobi sweeps, the paper's "done separately on each
-  /// node"), "implicit" (one sparse solve per component with the Picard-linearised convection;
+  /// node"), "implicit" (a sparse solve with the Picard-linearised convection, the components
+  /// together as one system with the shared matrix;
   /// needed when Δt |∇u| or ν Δt / h_min² is large, e.g. thin layers at walls), "auto" (implicit
   /// when there are GFD fluid nodes).
   std::string momentum = "auto";
@@ -199,7 +200,7 @@ struct StepReport {
   /// measured yet or FlowParams::convergence_rate_steps is 0).
   double rate = 1.0;
   int pressure_iterations = 0;      ///< Krylov iterations in this step (0 for direct)
-  int momentum_iterations = 0;      ///< BiCGStab iterations of implicit STEP 1 in this step
+  int momentum_iterations = 0;      ///< BiCGStab iterations of implicit STEP 1 in this step (all components in one solve)
   double max_divergence = 0.0;      ///< max |∇·u^{n+1}| on fluid nodes
   double cfl = 0.0;
   double seconds_momentum = 0.0, seconds_pressure = 0.0, seconds_correct = 0.0;

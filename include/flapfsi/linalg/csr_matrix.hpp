@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -42,6 +43,43 @@ void csr_diagonal(const Kokkos::View<const int*, typename Space::memory_space>& 
       });
 }
 
+/// y = (A ⊗ I_K) x for K interleaved components (entry K i + c is component c of row i): the
+/// matrix entries are read once for all K components.
+template <class Space, int K>
+void csr_multiply_interleaved(const Kokkos::View<const int*, typename Space::memory_space>& rowptr,
+                              const Kokkos::View<const int*, typename Space::memory_space>& colind,
+                              const Kokkos::View<const double*, typename Space::memory_space>& values,
+                              Index rows, const Vector<Space>& x, const Vector<Space>& y) {
+  Kokkos::parallel_for(
+      "flapfsi::linalg::csr_spmv_interleaved", Kokkos::RangePolicy<Space>(0, static_cast<int>(rows)),
+      KOKKOS_LAMBDA(const int i) {
+        double s[K];
+        for (int c = 0; c < K; ++c) s[c] = 0.0;
+        for (int k = rowptr(i); k < rowptr(i + 1); ++k) {
+          const double a = values(k);
+          const int j = K * colind(k);
+          for (int c = 0; c < K; ++c) s[c] += a * x(j + c);
+        }
+        for (int c = 0; c < K; ++c) y(K * i + c) = s[c];
+      });
+}
+
+/// d(K i + c) = A_ii for c < K.
+template <class Space>
+void csr_diagonal_interleaved(const Kokkos::View<const int*, typename Space::memory_space>& rowptr,
+                              const Kokkos::View<const int*, typename Space::memory_space>& colind,
+                              const Kokkos::View<const double*, typename Space::memory_space>& values,
+                              Index rows, int components, const Vector<Space>& d) {
+  Kokkos::parallel_for(
+      "flapfsi::linalg::csr_diagonal_interleaved", Kokkos::RangePolicy<Space>(0, static_cast<int>(rows)),
+      KOKKOS_LAMBDA(const int i) {
+        double s = 0.0;
+        for (int k = rowptr(i); k < rowptr(i + 1); ++k)
+          if (colind(k) == i) s += values(k);
+        for (int c = 0; c < components; ++c) d(components * i + c) = s;
+      });
+}
+
 template <class Space = DefaultSpace>
 class CsrMatrix final : public LinearOperator<Space> {
  public:
@@ -71,7 +109,7 @@ class CsrMatrix final : public LinearOperator<Space> {
   void diagonal(const vector_type& d) const override {
     csr_diagonal<Space>(rowptr_, colind_, values_, d);
   }
-  HostCsr to_host_csr() const override { return host_; }
+  HostCsr to_host_csr() const override { return host_csr(); }
   std::string describe() const override {
     return fmt::format("CSR matrix {} x {}, {} nonzeros", host_.rows, host_.cols, host_.nnz());
   }
@@ -80,29 +118,109 @@ class CsrMatrix final : public LinearOperator<Space> {
   Kokkos::View<const int*, memory_space> colind() const { return colind_; }
   Kokkos::View<const double*, memory_space> values() const { return values_; }
 
-  /// The host copy (pattern and values) without copying it.
-  const HostCsr& host_csr() const { return host_; }
+  /// The host copy (pattern and values) without copying it (after refill_values on a
+  /// host-accessible space the values are first copied back from the matrix's own).
+  const HostCsr& host_csr() const {
+    sync_host_values();
+    return host_;
+  }
+  /// The pattern on the host, never copying values.
+  const std::vector<int>& host_rowptr() const { return host_.rowptr; }
+  const std::vector<int>& host_colind() const { return host_.colind; }
 
   /// New values for the same sparsity pattern, written in place: `fill(double* values)` sets
-  /// values[k] for every nonzero k (values[k] belongs to host_csr().colind[k]); the matrix then
-  /// copies them to its memory space. For operators re-linearised every iteration (the flow
-  /// solver's Picard momentum matrix).
+  /// values[k] for every nonzero k (values[k] belongs to host_colind()[k]). In a host-accessible
+  /// memory space it writes the matrix's own values (no copy: the host copy is refreshed only
+  /// when host_csr() or to_host_csr() asks for it); elsewhere it writes the host copy, which is
+  /// then copied to the memory space. For operators re-linearised every iteration (the flow
+  /// solver's Picard momentum matrix; the copy was 2–3 % of its developed steps).
   template <class Fill>
   void refill_values(Fill&& fill) {
-    fill(host_.values.data());
-    Kokkos::View<const double*, Kokkos::HostSpace, Kokkos::MemoryTraits<Kokkos::Unmanaged>> src(
-        host_.values.data(), host_.values.size());
-    Kokkos::deep_copy(values_, src);
+    if constexpr (Kokkos::SpaceAccessibility<Kokkos::HostSpace, memory_space>::accessible) {
+      fill(values_.data());
+      host_values_stale_ = true;
+    } else {
+      fill(host_.values.data());
+      Kokkos::View<const double*, Kokkos::HostSpace, Kokkos::MemoryTraits<Kokkos::Unmanaged>> src(
+          host_.values.data(), host_.values.size());
+      Kokkos::deep_copy(values_, src);
+    }
     values_id_ = detail::next_operator_id();
   }
   std::uint64_t values_id() const override { return values_id_; }
 
  private:
-  HostCsr host_;
+  void sync_host_values() const {
+    if (!host_values_stale_) return;
+    Kokkos::View<double*, Kokkos::HostSpace, Kokkos::MemoryTraits<Kokkos::Unmanaged>> dst(host_.values.data(),
+                                                                                          host_.values.size());
+    Kokkos::deep_copy(dst, values_);
+    host_values_stale_ = false;
+  }
+
+  mutable HostCsr host_;
+  mutable bool host_values_stale_ = false;
   Kokkos::View<const int*, memory_space> rowptr_;
   Kokkos::View<const int*, memory_space> colind_;
   Kokkos::View<double*, memory_space> values_;
   std::uint64_t values_id_ = 0;
+};
+
+/// A ⊗ I_K: the CSR matrix A applied to each of K interleaved components (entry K i + c of a
+/// vector is component c of row i) — K systems with one matrix solved as one, the matrix read
+/// once per product for all of them (the flow solver's momentum components, whose Picard
+/// matrix is the same for each). Keeps a shared reference to A: refilling A's values changes
+/// this operator too (values_id() is A's).
+template <class Space = DefaultSpace>
+class InterleavedCsr final : public LinearOperator<Space> {
+ public:
+  using vector_type = Vector<Space>;
+
+  InterleavedCsr(std::shared_ptr<const CsrMatrix<Space>> A, int components) : A_(std::move(A)), k_(components) {
+    FLAPFSI_CHECK(A_ != nullptr, DimensionError, "InterleavedCsr: expected a matrix, got none");
+    FLAPFSI_CHECK(k_ >= 1 && k_ <= 3, DimensionError,
+                  "InterleavedCsr: expected 1, 2 or 3 interleaved components, got {}", k_);
+  }
+  Index rows() const override { return A_->rows() * k_; }
+  int components() const { return k_; }
+  const CsrMatrix<Space>& matrix() const { return *A_; }
+  void apply(const vector_type& x, const vector_type& y) const override {
+    switch (k_) {
+      case 1: csr_multiply_interleaved<Space, 1>(A_->rowptr(), A_->colind(), A_->values(), A_->rows(), x, y); break;
+      case 2: csr_multiply_interleaved<Space, 2>(A_->rowptr(), A_->colind(), A_->values(), A_->rows(), x, y); break;
+      default: csr_multiply_interleaved<Space, 3>(A_->rowptr(), A_->colind(), A_->values(), A_->rows(), x, y); break;
+    }
+  }
+  void diagonal(const vector_type& d) const override {
+    csr_diagonal_interleaved<Space>(A_->rowptr(), A_->colind(), A_->values(), A_->rows(), k_, d);
+  }
+  /// A ⊗ I_K assembled (direct solvers, tests).
+  HostCsr to_host_csr() const override {
+    const HostCsr& a = A_->host_csr();
+    HostCsr out;
+    out.rows = out.cols = a.rows * k_;
+    out.rowptr.reserve(static_cast<std::size_t>(out.rows) + 1);
+    out.colind.reserve(a.colind.size() * static_cast<std::size_t>(k_));
+    out.values.reserve(a.values.size() * static_cast<std::size_t>(k_));
+    out.rowptr.push_back(0);
+    for (Index i = 0; i < a.rows; ++i)
+      for (int c = 0; c < k_; ++c) {
+        for (int e = a.rowptr[static_cast<std::size_t>(i)]; e < a.rowptr[static_cast<std::size_t>(i) + 1]; ++e) {
+          out.colind.push_back(k_ * a.colind[static_cast<std::size_t>(e)] + c);
+          out.values.push_back(a.values[static_cast<std::size_t>(e)]);
+        }
+        out.rowptr.push_back(static_cast<int>(out.colind.size()));
+      }
+    return out;
+  }
+  std::string describe() const override {
+    return fmt::format("{} interleaved components of a {}", k_, A_->describe());
+  }
+  std::uint64_t values_id() const override { return A_->values_id(); }
+
+ private:
+  std::shared_ptr<const CsrMatrix<Space>> A_;
+  int k_;
 };
 
 }  // namespace flapfsi::linalg

@@ -2,7 +2,7 @@
 // included, with the split into momentum (STEP 1), pressure (STEP 2) and correction (STEP 3).
 //
 //   bench_flow [n3d ...] [--sphere cells] [--developed N] [--only NAME] [--mg-sweeps PRE POST]
-//              [--pressure-krylov bicgstab|gmres|cg]
+//              [--pressure-krylov bicgstab|gmres|cg] [--pressure-forcing F]
 //       3-D lid-driven cavities with n³ cells, (n+1)³ nodes (default 24 48; multigrid wants n
 //       divisible by a power of 2), and the Re = 100 sphere of examples/validation/sphere_re100
 //       with `cells` intervals across its 8 D wide sides (default 32: 54 000 nodes; 112 gives
@@ -12,7 +12,8 @@
 //       --only may be given more than once (a case runs when its name matches one of them);
 //       --mg-sweeps sets the multigrid's red-black sweeps before / after the coarse correction
 //       on every level (SolverParams::mg_pre_sweeps / mg_post_sweeps; default 2 2);
-//       --pressure-krylov the Krylov method of the 3-D pressure solves (default bicgstab)
+//       --pressure-krylov the Krylov method of the 3-D pressure solves (default bicgstab);
+//       --pressure-forcing FlowParams::pressure_forcing for every case (default 0.1)
 //
 // Prints JSON: {"cases": [{"case", "dim", "nodes", "gfd_nodes", "pressure_solver", "first_step" (the
 // first timed step's number), "steps",
@@ -147,10 +148,20 @@ int main(int argc, char** argv) {
   linalg::SolverParams defaults;
   int pre_sweeps = defaults.mg_pre_sweeps, post_sweeps = defaults.mg_post_sweeps;
   std::string pressure_krylov = "bicgstab";
+  double pressure_forcing = FlowParams{}.pressure_forcing;
   for (int a = 1; a < argc; ++a) {
     if (std::string(argv[a]) == "--sphere" && a + 1 < argc) sphere_cells = std::atol(argv[++a]);
     else if (std::string(argv[a]) == "--developed" && a + 1 < argc) developed = std::atol(argv[++a]);
     else if (std::string(argv[a]) == "--only" && a + 1 < argc) only.emplace_back(argv[++a]);
+    else if (std::string(argv[a]) == "--pressure-forcing" && a + 1 < argc) {
+      char* end = nullptr;
+      pressure_forcing = std::strtod(argv[++a], &end);
+      if (*end != '\0' || !(pressure_forcing >= 0.0 && pressure_forcing <= 1.0)) {
+        std::fprintf(stderr, "bench_flow: --pressure-forcing expects a number in [0, 1] (FlowParams::pressure_forcing), "
+                             "got '%s'\n", argv[a]);
+        return 2;
+      }
+    }
     else if (std::string(argv[a]) == "--pressure-krylov" && a + 1 < argc) {
       pressure_krylov = argv[++a];
       if (pressure_krylov != "bicgstab" && pressure_krylov != "gmres" && pressure_krylov != "cg") {
@@ -196,6 +207,7 @@ int main(int argc, char** argv) {
   FlowParams prm;
   prm.reynolds = 100.0;
   prm.tolerance = 1e-6;
+  prm.pressure_forcing = pressure_forcing;
   if (wanted("cavity2d_re100"))
     rows.push_back(run_case("cavity2d_re100", make_box_grid(cavity(2, 127)), prm, Vec3::Zero(), 20, 20));
   if (wanted_any({"cylinder2d_re100", "cylinder2d_re100_projected_start"})) {

@@ -391,9 +391,18 @@ class Gmres final : public KrylovSolver<Space> {
     const size_t n = x.extent(0);
     const double tgt = this->target(res);
     const int m = this->params_.restart;
-    Basis<Space> V("gmres_basis", n, static_cast<size_t>(m) + 1);
+    // Flexible form (Saad 1993): the preconditioned directions z_j = M⁻¹ v_j are kept in Z, so
+    // that x += Z y needs no further preconditioner application at the end of a cycle (one
+    // multigrid V-cycle less per solve; the same iterates as right-preconditioned GMRES for a
+    // fixed M). Both bases are kept from one solve to the next, allocated without
+    // initialisation: only the columns a solve uses are touched (a fresh zeroed basis per solve
+    // cost (m + 1) n writes, 536 MB at m = 30 on the 2.16·10⁶-node sphere).
+    const bool identity = this->M_->is_identity();
+    const Basis<Space> V = basis(basis_v_, n, static_cast<size_t>(m) + 1);
+    const Basis<Space> Z = identity ? V : basis(basis_z_, n, static_cast<size_t>(m));
     auto col = [&V](int j) -> Vector<Space> { return Kokkos::subview(V, Kokkos::ALL(), j); };
-    const Vector<Space> w = this->work(0, n), z = this->work(1, n);
+    auto zcol = [&Z](int j) -> Vector<Space> { return Kokkos::subview(Z, Kokkos::ALL(), j); };
+    const Vector<Space> w = this->work(0, n);
     std::vector<double> H(static_cast<size_t>((m + 1) * m), 0.0), cs(m), sn(m), g(m + 1), y(m), hc;
     auto h = [&](int i, int j) -> double& { return H[static_cast<size_t>(i + (m + 1) * j)]; };
     int total = 0;
@@ -419,8 +428,8 @@ class Gmres final : public KrylovSolver<Space> {
       int k = 0;  // columns built in this cycle
       bool stop = false;
       for (int j = 0; j < m && total < this->params_.max_iterations; ++j) {
-        this->precondition(col(j), z);
-        A.apply(z, w);
+        if (!identity) this->precondition(col(j), zcol(j));
+        A.apply(zcol(j), w);
         // classical Gram–Schmidt, twice ("twice is enough"): 4 passes instead of 2(j+1)
         for (int i = 0; i <= j; ++i) h(i, j) = 0.0;
         for (int pass = 0; pass < 2; ++pass) {
@@ -464,9 +473,7 @@ class Gmres final : public KrylovSolver<Space> {
         y[i] = s / h(i, i);
       }
       for (int i = 0; i < k; ++i) y[i] = -y[i];
-      basis_update<Space>(V, k, y, 0.0, w);  // w = V y
-      this->precondition(w, z);
-      axpby<Space>(1.0, z, 1.0, x);
+      basis_update<Space>(Z, k, y, 1.0, x);  // x += Z y
       if (stop) {
         // Confirm with the true residual (the loop recomputes it).
         this->residual(A, b, x, w);
@@ -480,6 +487,15 @@ class Gmres final : public KrylovSolver<Space> {
     this->finish(A, b, x, res);
     return res;
   }
+
+ private:
+  /// `slot` with n rows and `cols` columns, reallocated (uninitialised) only when either changes.
+  static Basis<Space> basis(Basis<Space>& slot, size_t n, size_t cols) {
+    if (slot.extent(0) != n || slot.extent(1) != cols)
+      slot = Basis<Space>(Kokkos::view_alloc(Kokkos::WithoutInitializing, std::string("flapfsi::linalg::gmres_basis")), n, cols);
+    return slot;
+  }
+  Basis<Space> basis_v_, basis_z_;
 };
 
 }  // namespace flapfsi::linalg

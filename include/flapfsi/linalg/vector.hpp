@@ -108,9 +108,16 @@ void copy(const Vector<Space>& dst, const Vector<Space>& src) {
   Kokkos::deep_copy(dst, src);
 }
 
-/// y = a x + b y.
+/// y = a x + b y; with b = 0, y is not read (the BLAS convention: it may hold anything,
+/// e.g. an uninitialised work vector).
 template <class Space>
 void axpby(double a, const Vector<Space>& x, double b, const Vector<Space>& y) {
+  if (b == 0.0) {
+    Kokkos::parallel_for(
+        "flapfsi::linalg::scale_into", Kokkos::RangePolicy<Space>(0, y.extent(0)),
+        KOKKOS_LAMBDA(const int i) { y(i) = a * x(i); });
+    return;
+  }
   Kokkos::parallel_for(
       "flapfsi::linalg::axpby", Kokkos::RangePolicy<Space>(0, y.extent(0)),
       KOKKOS_LAMBDA(const int i) { y(i) = a * x(i) + b * y(i); });

@@ -190,7 +190,8 @@ int main(int argc, char** argv) {
       const long n = std::strtol(argv[a], &end, 10);
       if (n < 4 || *end != '\0') {
         std::fprintf(stderr, "bench_flow: expected a 3-D cavity size (an integer >= 4) or one of --sphere CELLS, "
-                             "--developed N, --only NAME, --mg-sweeps PRE POST; got '%s' (see the comment at the "
+                             "--developed N, --only NAME, --mg-sweeps PRE POST, --pressure-krylov TYPE, --pressure-forcing F; "
+                             "got '%s' (see the comment at the "
                              "top of bench/bench_flow.cpp)\n", argv[a]);
         return 2;
       }

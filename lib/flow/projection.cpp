@@ -1064,8 +1064,8 @@ StepReport ProjectionSolver::step() {
       rate_ = std::max(0.3 * rate_, change / previous_change);
       rate_step_ = this_step;
     }
-    const bool rate_usable = params_.convergence_rate_steps > 0 && rate_step_ >= 0 &&
-                             this_step - rate_step_ <= params_.convergence_rate_steps;
+    // (rate_step_ stays −1 when the test is off)
+    const bool rate_usable = rate_step_ >= 0 && this_step - rate_step_ <= params_.convergence_rate_steps;
     const double rate = rate_usable ? std::min(1.0, rate_) : 1.0;
     previous_change = change;
     if (it == 0) first_change_ = change;

@@ -495,6 +495,7 @@ TEST_CASE("the predictive convergence test stops earlier and keeps the converged
   FlowState end[3];
   int its[3] = {0, 0, 0};
   double max_rate = 0.0;
+  REQUIRE(FlowParams{}.convergence_rate_steps == 10);  // run 1 is the default
   for (int k = 0; k < 3; ++k) {  // 0: measured change only, 1: predictive (the default), 2: reference
     FlowParams prm;
     prm.reynolds = 100.0;
@@ -504,7 +505,6 @@ TEST_CASE("the predictive convergence test stops earlier and keeps the converged
       prm.convergence_rate_steps = 0;
       prm.tolerance = 1e-13;
     }
-    CHECK(FlowParams{}.convergence_rate_steps == 10);
     ProjectionSolver s(g, prm);
     s.initialise([](const Vec3&, double) { return Vec3(1.0, 0.0, 0.0); });
     for (int step = 0; step < steps; ++step) {

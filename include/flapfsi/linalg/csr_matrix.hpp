@@ -12,39 +12,9 @@
 
 namespace flapfsi::linalg {
 
-/// y = A x, one thread per row (free function so the kernel lambda does not
-/// capture `this`).
-template <class Space>
-void csr_multiply(const Kokkos::View<const int*, typename Space::memory_space>& rowptr,
-                  const Kokkos::View<const int*, typename Space::memory_space>& colind,
-                  const Kokkos::View<const double*, typename Space::memory_space>& values,
-                  const Vector<Space>& x, const Vector<Space>& y) {
-  Kokkos::parallel_for(
-      "flapfsi::linalg::csr_spmv", Kokkos::RangePolicy<Space>(0, y.extent(0)),
-      KOKKOS_LAMBDA(const int i) {
-        double s = 0.0;
-        for (int k = rowptr(i); k < rowptr(i + 1); ++k) s += values(k) * x(colind(k));
-        y(i) = s;
-      });
-}
-
-template <class Space>
-void csr_diagonal(const Kokkos::View<const int*, typename Space::memory_space>& rowptr,
-                  const Kokkos::View<const int*, typename Space::memory_space>& colind,
-                  const Kokkos::View<const double*, typename Space::memory_space>& values,
-                  const Vector<Space>& d) {
-  Kokkos::parallel_for(
-      "flapfsi::linalg::csr_diagonal", Kokkos::RangePolicy<Space>(0, d.extent(0)),
-      KOKKOS_LAMBDA(const int i) {
-        double s = 0.0;
-        for (int k = rowptr(i); k < rowptr(i + 1); ++k)
-          if (colind(k) == i) s += values(k);
-        d(i) = s;
-      });
-}
-
 /// y = (A ⊗ I_K) x for K interleaved components (entry K i + c is component c of row i): the
-/// matrix entries are read once for all K components.
+/// matrix entries are read once for all K components; K = 1 is the plain product y = A x. One
+/// thread per row (a free function, so the kernel lambda does not capture `this`).
 template <class Space, int K>
 void csr_multiply_interleaved(const Kokkos::View<const int*, typename Space::memory_space>& rowptr,
                               const Kokkos::View<const int*, typename Space::memory_space>& colind,
@@ -64,7 +34,7 @@ void csr_multiply_interleaved(const Kokkos::View<const int*, typename Space::mem
       });
 }
 
-/// d(K i + c) = A_ii for c < K.
+/// d(K i + c) = A_ii for c < K (K = 1: the main diagonal).
 template <class Space>
 void csr_diagonal_interleaved(const Kokkos::View<const int*, typename Space::memory_space>& rowptr,
                               const Kokkos::View<const int*, typename Space::memory_space>& colind,
@@ -104,10 +74,10 @@ class CsrMatrix final : public LinearOperator<Space> {
   Index rows() const override { return host_.rows; }
   Index nnz() const { return host_.nnz(); }
   void apply(const vector_type& x, const vector_type& y) const override {
-    csr_multiply<Space>(rowptr_, colind_, values_, x, y);
+    csr_multiply_interleaved<Space, 1>(rowptr_, colind_, values_, host_.rows, x, y);
   }
   void diagonal(const vector_type& d) const override {
-    csr_diagonal<Space>(rowptr_, colind_, values_, d);
+    csr_diagonal_interleaved<Space>(rowptr_, colind_, values_, host_.rows, 1, d);
   }
   HostCsr to_host_csr() const override { return host_csr(); }
   std::string describe() const override {
@@ -182,8 +152,6 @@ class InterleavedCsr final : public LinearOperator<Space> {
                   "InterleavedCsr: expected 1, 2 or 3 interleaved components, got {}", k_);
   }
   Index rows() const override { return A_->rows() * k_; }
-  int components() const { return k_; }
-  const CsrMatrix<Space>& matrix() const { return *A_; }
   void apply(const vector_type& x, const vector_type& y) const override {
     switch (k_) {
       case 1: csr_multiply_interleaved<Space, 1>(A_->rowptr(), A_->colind(), A_->values(), A_->rows(), x, y); break;

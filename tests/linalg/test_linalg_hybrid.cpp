@@ -354,6 +354,75 @@ TEST_CASE("vertex smoother and residual: the interior lines' path equals the row
   }
 }
 
+TEST_CASE("vertex smoother by planes and restriction by lines equal the two half sweeps and the mirrored weighting bitwise",
+          "[linalg][hybrid][multigrid]") {
+  // vertex_rbgs_sweep updates a block's planes in one pass (first colour of plane p, then the
+  // second colour of plane p − 1) and the blocks' end planes after: on every node it must give
+  // exactly the two whole half sweeps. Lattices with 8+ planes per thread take the plane path
+  // (17 planes in 3-D, 33 lines in 2-D: one or two blocks on one or two threads; 7 planes: the
+  // fallback). vertex_restrict's fixed offsets off the faces must equal the mirrored form.
+  for (const std::array<int, 3>& n :
+       {std::array<int, 3>{9, 9, 17}, std::array<int, 3>{13, 33, 1}, std::array<int, 3>{9, 9, 7}}) {
+    const VertexLattice L = mixed_lattice(n[0], n[1], n[2]);
+    const VertexCoeffs c = vertex_coeffs(L);
+    const auto m = static_cast<std::size_t>(L.size());
+    std::vector<double> x0, b;
+    mixed_fields(m, x0, b);
+    const auto bv = to_view<Space>(b);
+    for (int first : {0, 1}) {
+      const auto fused = to_view<Space>(x0);
+      const auto halves = to_view<Space>(x0);
+      for (int sweep = 0; sweep < 2; ++sweep) {
+        vertex_rbgs_sweep<Space>(c, bv, fused, first);
+        vertex_rbgs_half_sweep<Space>(c, bv, halves, first);
+        vertex_rbgs_half_sweep<Space>(c, bv, halves, 1 - first);
+      }
+      const std::vector<double> got = to_host(fused), want = to_host(halves);
+      Index differ = 0;
+      for (std::size_t i = 0; i < m; ++i) differ += got[i] != want[i] ? 1 : 0;
+      INFO("first colour " << first << ", lattice " << L.nx << "x" << L.ny << "x" << L.nz);
+      CHECK(differ == 0);
+      CHECK(got != x0);
+    }
+    // restriction to the lattice with every other node (odd extents here where they halve)
+    if ((L.nx - 1) % 2 != 0 || (L.ny - 1) % 2 != 0 || (L.nz > 1 && (L.nz - 1) % 2 != 0)) continue;
+    VertexLattice C = L;
+    C.nx = (L.nx - 1) / 2 + 1;
+    C.ny = (L.ny - 1) / 2 + 1;
+    if (L.nz > 1) C.nz = (L.nz - 1) / 2 + 1;
+    C.h = 2.0 * L.h;
+    const VertexCoeffs cc = vertex_coeffs(C);
+    Vector<Space> coarse("bc", static_cast<std::size_t>(C.size()));
+    vertex_restrict<Space>(c, cc, to_view<Space>(x0), coarse);
+    const std::vector<double> got = to_host(coarse);
+    Index differ = 0, fixed = 0;
+    const double w[3] = {0.25, 0.5, 0.25};
+    const int kr = L.nz > 1 ? 1 : 0;
+    for (int K = 0; K < C.nz; ++K)
+      for (int J = 0; J < C.ny; ++J)
+        for (int I = 0; I < C.nx; ++I) {
+          double want = 0.0;
+          if (flapfsi::linalg::detail::vertex_fixed(cc, I, J, K)) {
+            ++fixed;
+          } else {
+            for (int kc = -kr; kc <= kr; ++kc)
+              for (int jb = -1; jb <= 1; ++jb)
+                for (int ia = -1; ia <= 1; ++ia) {
+                  const int i = flapfsi::linalg::detail::vertex_mirror(2 * I + ia, L.nx);
+                  const int j = flapfsi::linalg::detail::vertex_mirror(2 * J + jb, L.ny);
+                  const int k = flapfsi::linalg::detail::vertex_mirror(2 * K + kc, L.nz);
+                  want += (kr ? w[kc + 1] : 1.0) * w[jb + 1] * w[ia + 1] *
+                          x0[static_cast<std::size_t>(i + L.nx * (j + L.ny * k))];
+                }
+          }
+          differ += got[static_cast<std::size_t>(I + C.nx * (J + C.ny * K))] != want ? 1 : 0;
+        }
+    INFO("restriction of lattice " << L.nx << "x" << L.ny << "x" << L.nz);
+    CHECK(differ == 0);
+    CHECK(fixed > 0);
+  }
+}
+
 TEST_CASE("the coarsest vertex level by LU: its matrix is vertex_row's, its solve exact, fewer Krylov iterations",
           "[linalg][hybrid][multigrid]") {
   // vertex_csr assembles A_L as vertex_row applies it (mirrored neighbours, identity rows on

@@ -48,6 +48,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <cmath>
@@ -131,41 +132,98 @@ KOKKOS_INLINE_FUNCTION double vertex_interior_sum(const View& x, int id, int sy,
 }
 }  // namespace detail
 
+namespace detail {
+/// The nodes of lattice line `line` (j = line % ny, k = line / ny) with (i + j + k) % 2 == color
+/// of a red-black Gauss–Seidel half sweep of A_L x = b. Lines inside the lattice skip
+/// vertex_row's face tests on their interior nodes (the same sums in the same order, so the
+/// same result bitwise).
+template <class Space>
+KOKKOS_INLINE_FUNCTION void vertex_rbgs_line(const VertexCoeffs& c, const Vector<Space>& b,
+                                             const Vector<Space>& x, int line, int color) {
+  const int j = line % c.ny, k = line / c.ny;
+  const int first = (j + k + color) & 1;
+  auto row = [&](int i) {
+    double d, s;
+    vertex_row(c, x, i, j, k, d, s);
+    const int id = i + c.nx * line;
+    x(id) = (b(id) + s) / d;
+  };
+  if (!vertex_interior_line(c, j, k)) {
+    for (int i = first; i < c.nx; i += 2) row(i);
+    return;
+  }
+  const bool three_d = c.nz > 1;
+  const int sy = c.nx, sz = c.nx * c.ny;
+  const double d = 2.0 * (three_d ? 3 : 2) * c.c;
+  int i = first;
+  if (i == 0) {
+    row(0);
+    i = 2;
+  }
+  for (; i < c.nx - 1; i += 2) {
+    const int id = i + c.nx * line;
+    x(id) = (b(id) + c.c * vertex_interior_sum(x, id, sy, sz, three_d)) / d;
+  }
+  if (i == c.nx - 1) row(i);
+}
+}  // namespace detail
+
 /// One red-black Gauss–Seidel half sweep of A_L x = b on nodes with (i + j + k) % 2 == color.
-/// Lines inside the lattice skip vertex_row's face tests on their interior nodes (the same
-/// sums in the same order, so the same result bitwise).
 template <class Space>
 void vertex_rbgs_half_sweep(const VertexCoeffs& c, const Vector<Space>& b, const Vector<Space>& x,
                             int color) {
   Kokkos::parallel_for(
       "flapfsi::linalg::vertex_rbgs", Kokkos::RangePolicy<Space>(0, c.ny * c.nz),
-      KOKKOS_LAMBDA(const int line) {
-        const int j = line % c.ny, k = line / c.ny;
-        const int first = (j + k + color) & 1;
-        auto row = [&](int i) {
-          double d, s;
-          detail::vertex_row(c, x, i, j, k, d, s);
-          const int id = i + c.nx * line;
-          x(id) = (b(id) + s) / d;
-        };
-        if (!detail::vertex_interior_line(c, j, k)) {
-          for (int i = first; i < c.nx; i += 2) row(i);
-          return;
-        }
-        const bool three_d = c.nz > 1;
-        const int sy = c.nx, sz = c.nx * c.ny;
-        const double d = 2.0 * (three_d ? 3 : 2) * c.c;
-        int i = first;
-        if (i == 0) {
-          row(0);
-          i = 2;
-        }
-        for (; i < c.nx - 1; i += 2) {
-          const int id = i + c.nx * line;
-          x(id) = (b(id) + c.c * detail::vertex_interior_sum(x, id, sy, sz, three_d)) / d;
-        }
-        if (i == c.nx - 1) row(i);
-      });
+      KOKKOS_LAMBDA(const int line) { detail::vertex_rbgs_line<Space>(c, b, x, line, color); });
+}
+
+/// One red-black Gauss–Seidel sweep of A_L x = b: the half sweep of colour `first`, then that of
+/// 1 − first; bitwise what the two half sweeps give. On host spaces by planes (k = const in 3-D,
+/// lines in 2-D), in one pass: each thread takes a block of planes and updates plane p's first
+/// colour, then plane p − 1's second (which reads only first-colour nodes of planes p − 2..p, all
+/// updated by then; plane p + 1's first colour still reads plane p's old second colour); the
+/// second colour of each block's first and last plane, which read the neighbouring block's
+/// planes, follows after all blocks. x and b are so read once per sweep instead of twice (the
+/// smoother was 9 % of a developed flow step at 2·10⁶ nodes). Device spaces, and lattices with
+/// fewer than 8 planes per thread, run the two half sweeps.
+template <class Space>
+void vertex_rbgs_sweep(const VertexCoeffs& c, const Vector<Space>& b, const Vector<Space>& x,
+                       int first) {
+  const int second = 1 - first;
+  if constexpr (host_space_v<Space>) {
+    const int planes = c.nz > 1 ? c.nz : c.ny;
+    const int lines_per_plane = c.nz > 1 ? c.ny : 1;
+    const int blocks = std::min(static_cast<int>(Space().concurrency()), planes / 8);
+    if (blocks >= 1) {
+      auto plane = [=](int p, int color) {
+        for (int l = 0; l < lines_per_plane; ++l)
+          detail::vertex_rbgs_line<Space>(c, b, x, p * lines_per_plane + l, color);
+      };
+      auto block = [=](int t, int& p0, int& p1) {
+        p0 = static_cast<int>(static_cast<long>(planes) * t / blocks);
+        p1 = static_cast<int>(static_cast<long>(planes) * (t + 1) / blocks);
+      };
+      Kokkos::parallel_for(
+          "flapfsi::linalg::vertex_rbgs_planes", Kokkos::RangePolicy<Space>(0, blocks), [=](const int t) {
+            int p0, p1;
+            block(t, p0, p1);
+            for (int p = p0; p < p1; ++p) {
+              plane(p, first);
+              if (p - 1 > p0) plane(p - 1, second);
+            }
+          });
+      Kokkos::parallel_for(
+          "flapfsi::linalg::vertex_rbgs_block_ends", Kokkos::RangePolicy<Space>(0, blocks), [=](const int t) {
+            int p0, p1;
+            block(t, p0, p1);
+            plane(p0, second);
+            if (p1 - 1 > p0) plane(p1 - 1, second);
+          });
+      return;
+    }
+  }
+  vertex_rbgs_half_sweep<Space>(c, b, x, first);
+  vertex_rbgs_half_sweep<Space>(c, b, x, second);
 }
 
 /// r = b − A_L x.
@@ -199,33 +257,56 @@ void vertex_residual(const VertexCoeffs& c, const Vector<Space>& b, const Vector
 }
 
 /// Coarse b = full weighting (1/4, 1/2, 1/4 per direction, mirrored at the faces) of r;
-/// zero on Dirichlet nodes.
+/// zero on Dirichlet nodes. By coarse lines: nodes off the faces take their 9 or 27 fine
+/// neighbours at fixed offsets (the same products summed in the same order as the mirrored
+/// form, so the same result bitwise; the per-node index arithmetic of the mirrored form made
+/// this 3.7 % of a developed flow step at 2·10⁶ nodes).
 template <class Space>
 void vertex_restrict(const VertexCoeffs& f, const VertexCoeffs& cc, const Vector<Space>& r,
                      const Vector<Space>& bc) {
   Kokkos::parallel_for(
-      "flapfsi::linalg::vertex_restrict", Kokkos::RangePolicy<Space>(0, cc.nx * cc.ny * cc.nz),
-      KOKKOS_LAMBDA(const int id) {
-        const int I = id % cc.nx, J = (id / cc.nx) % cc.ny, K = id / (cc.nx * cc.ny);
-        if (detail::vertex_fixed(cc, I, J, K)) {
-          bc(id) = 0.0;
-          return;
-        }
+      "flapfsi::linalg::vertex_restrict", Kokkos::RangePolicy<Space>(0, cc.ny * cc.nz),
+      KOKKOS_LAMBDA(const int cline) {
+        const int J = cline % cc.ny, K = cline / cc.ny;
         const double w[3] = {0.25, 0.5, 0.25};
         const int kr = f.nz > 1 ? 1 : 0;
-        double s = 0.0;
-        for (int c = -kr; c <= kr; ++c) {
-          const int k = detail::vertex_mirror(2 * K + c, f.nz);
-          const double wz = kr ? w[c + 1] : 1.0;
-          for (int b = -1; b <= 1; ++b) {
-            const int j = detail::vertex_mirror(2 * J + b, f.ny);
-            for (int a = -1; a <= 1; ++a) {
-              const int i = detail::vertex_mirror(2 * I + a, f.nx);
-              s += wz * w[b + 1] * w[a + 1] * r(i + f.nx * (j + f.ny * k));
+        auto mirrored = [&](int I) {
+          const int id = I + cc.nx * cline;
+          if (detail::vertex_fixed(cc, I, J, K)) {
+            bc(id) = 0.0;
+            return;
+          }
+          double s = 0.0;
+          for (int c = -kr; c <= kr; ++c) {
+            const int k = detail::vertex_mirror(2 * K + c, f.nz);
+            const double wz = kr ? w[c + 1] : 1.0;
+            for (int b = -1; b <= 1; ++b) {
+              const int j = detail::vertex_mirror(2 * J + b, f.ny);
+              for (int a = -1; a <= 1; ++a) {
+                const int i = detail::vertex_mirror(2 * I + a, f.nx);
+                s += wz * w[b + 1] * w[a + 1] * r(i + f.nx * (j + f.ny * k));
+              }
             }
           }
+          bc(id) = s;
+        };
+        if (!detail::vertex_interior_line(cc, J, K)) {
+          for (int I = 0; I < cc.nx; ++I) mirrored(I);
+          return;
         }
-        bc(id) = s;
+        mirrored(0);
+        const int sy = f.nx, sz = f.nx * f.ny;
+        for (int I = 1; I < cc.nx - 1; ++I) {
+          const int centre = 2 * I + f.nx * (2 * J + f.ny * 2 * K);
+          double s = 0.0;
+          for (int c = -kr; c <= kr; ++c) {
+            const double wz = kr ? w[c + 1] : 1.0;
+            for (int b = -1; b <= 1; ++b)
+              for (int a = -1; a <= 1; ++a) s += wz * w[b + 1] * w[a + 1] * r(centre + a + sy * b + sz * c);
+          }
+          bc(I + cc.nx * cline) = s;
+        }
+        mirrored(cc.nx - 1);
       });
 }
 
@@ -505,10 +586,7 @@ class VertexMultigrid {
   };
 
   void smooth(const Level& L, int sweeps, bool reverse) const {
-    for (int s = 0; s < sweeps; ++s) {
-      vertex_rbgs_half_sweep<Space>(L.c, L.b, L.x, reverse ? 1 : 0);
-      vertex_rbgs_half_sweep<Space>(L.c, L.b, L.x, reverse ? 0 : 1);
-    }
+    for (int s = 0; s < sweeps; ++s) vertex_rbgs_sweep<Space>(L.c, L.b, L.x, reverse ? 1 : 0);
   }
 
   void vcycle(std::size_t l) const {

@@ -55,6 +55,43 @@ std::vector<Index> stencil_support(const gfd::StencilSet& s, const std::vector<I
 // c < Dim the operators dx, dy(, dz), a < NF; Diagonal: only d[c][c] (a divergence, NF = Dim).
 // Each sum is formed term by term in the stencil's order from 0, as StencilSet::apply, so it
 // is bitwise apply(ops[c], f_a)[r]. Runs of rows sharing a pattern read it once.
+// One term of the sums at row r for column col (derivative_sums).
+template <int Dim, int NF, bool Diagonal, class Value>
+inline void derivative_term(const double* const* w, Index j, Index col, const Value& value, double (&d)[Dim][NF]) {
+  if constexpr (Diagonal) {
+    for (int c = 0; c < Dim; ++c) d[c][c] += w[c][j] * value(c, col);
+  } else {
+    double v[NF];
+    for (int a = 0; a < NF; ++a) v[a] = value(a, col);
+    for (int c = 0; c < Dim; ++c)
+      for (int a = 0; a < NF; ++a) d[c][a] += w[c][j] * v[a];
+  }
+}
+
+// The rows [begin, end) of a run with an M-point pattern (cols: its first row's columns, w its
+// weights): with M known at compile time the loop over the rows runs in SIMD lanes, each row's
+// sums still formed term by term in the stencil's order (so the same values bitwise; the
+// lattice's rows are such runs, 98 % of the sphere's; row by row with a run-time M these sums
+// were 13 % of a developed flow step at 2·10⁶ nodes).
+template <int M, int Dim, int NF, bool Diagonal, class Value, class Fn>
+void derivative_run(Index begin, Index end, const Index* cols, const double* const* w, const Value& value,
+                    const Fn& fn) {
+  Index o[M];
+  double c[Dim][M];
+  const double* wc[Dim];
+  for (int j = 0; j < M; ++j) o[j] = cols[j] - begin;
+  for (int q = 0; q < Dim; ++q) {
+    for (int j = 0; j < M; ++j) c[q][j] = w[q][j];
+    wc[q] = c[q];
+  }
+#pragma omp simd
+  for (Index r = begin; r < end; ++r) {
+    double d[Dim][NF] = {};
+    for (int j = 0; j < M; ++j) derivative_term<Dim, NF, Diagonal>(wc, j, r + o[j], value, d);
+    fn(r, d);
+  }
+}
+
 template <int Dim, int NF, bool Diagonal, class Value, class Fn>
 void derivative_sums(const gfd::StencilSet& st, const Value& value, const Fn& fn) {
   static_assert(!Diagonal || NF == Dim, "a divergence has one field per direction");
@@ -66,27 +103,29 @@ void derivative_sums(const gfd::StencilSet& st, const Value& value, const Fn& fn
   for (Index k = 0; k < nspans; ++k) {
     const gfd::StencilSet::Span& sp = spans[static_cast<std::size_t>(k)];
     const double* w[Dim];
-    const Index* cols = nullptr;
-    Index m = 0;
+    if (sp.shared) {  // a run's rows read its first row's pattern
+      for (int c = 0; c < Dim; ++c) w[c] = st.weights(sp.begin, ops[static_cast<std::size_t>(c)]);
+      const Index* cols = st.neighbours(sp.begin);
+      const Index m = st.row_size(sp.begin);
+      constexpr Index lattice_m = 2 * Dim + 1;  // the Cartesian rows' pattern
+      if (m == lattice_m) {
+        derivative_run<lattice_m, Dim, NF, Diagonal>(sp.begin, sp.end, cols, w, value, fn);
+        continue;
+      }
+      for (Index r = sp.begin; r < sp.end; ++r) {
+        const Index shift = r - sp.begin;
+        double d[Dim][NF] = {};
+        for (Index j = 0; j < m; ++j) derivative_term<Dim, NF, Diagonal>(w, j, cols[j] + shift, value, d);
+        fn(r, d);
+      }
+      continue;
+    }
     for (Index r = sp.begin; r < sp.end; ++r) {
-      if (!sp.shared || r == sp.begin) {  // a run's rows read its first row's pattern
-        for (int c = 0; c < Dim; ++c) w[c] = st.weights(r, ops[static_cast<std::size_t>(c)]);
-        cols = st.neighbours(r);
-        m = st.row_size(r);
-      }
-      const Index shift = sp.shared ? r - sp.begin : 0;
+      for (int c = 0; c < Dim; ++c) w[c] = st.weights(r, ops[static_cast<std::size_t>(c)]);
+      const Index* cols = st.neighbours(r);
+      const Index m = st.row_size(r);
       double d[Dim][NF] = {};
-      for (Index j = 0; j < m; ++j) {
-        const Index col = cols[j] + shift;
-        if constexpr (Diagonal) {
-          for (int c = 0; c < Dim; ++c) d[c][c] += w[c][j] * value(c, col);
-        } else {
-          double v[NF];
-          for (int a = 0; a < NF; ++a) v[a] = value(a, col);
-          for (int c = 0; c < Dim; ++c)
-            for (int a = 0; a < NF; ++a) d[c][a] += w[c][j] * v[a];
-        }
-      }
+      for (Index j = 0; j < m; ++j) derivative_term<Dim, NF, Diagonal>(w, j, cols[j], value, d);
       fn(r, d);
     }
   }
@@ -617,7 +656,9 @@ void ProjectionSolver::boundary_momentum_terms(const std::array<VecX, 3>& v, std
   const auto ops = gfd::node_operators(dim);
   const gfd::StencilSet& st = grid_.stencils;
   const double nu = 1.0 / params_.reynolds;
-  for (int a = 0; a < dim; ++a) out[static_cast<std::size_t>(a)] = VecX::Zero(n);
+  // (only the velocity-boundary rows are written: a buffer of the right size keeps its zeros)
+  for (int a = 0; a < dim; ++a)
+    if (out[static_cast<std::size_t>(a)].size() != n) out[static_cast<std::size_t>(a)] = VecX::Zero(n);
   parallel_rows(dirichlet_, [&](Index i) {
     for (int a = 0; a < dim; ++a) {
       double s = 0.0;
@@ -636,8 +677,9 @@ void ProjectionSolver::boundary_momentum_terms(const std::array<VecX, 3>& v, std
     // ν∇²u = −ν ∇×(∇×u) for ∇·u = 0 (Karniadakis, Israeli & Orszag 1991): the vorticity on
     // the rows the boundary rows' stencils read, then its curl on the boundary rows.
     auto d = [&](Index i, int c, const VecX& f) { return st.apply(i, ops[static_cast<std::size_t>(c)], f); };
-    std::array<VecX, 3> w;
-    for (int k = 0; k < (dim == 2 ? 1 : 3); ++k) w[static_cast<std::size_t>(k)] = VecX::Zero(n);
+    std::array<VecX, 3>& w = bc_vorticity_;  // written and read on dirichlet_support_ only
+    for (int k = 0; k < (dim == 2 ? 1 : 3); ++k)
+      if (w[static_cast<std::size_t>(k)].size() != n) w[static_cast<std::size_t>(k)] = VecX::Zero(n);
     parallel_rows(dirichlet_support_, [&](Index i) {
       if (dim == 2) {
         w[0][i] = d(i, 0, v[1]) - d(i, 1, v[0]);
@@ -806,8 +848,17 @@ StepReport ProjectionSolver::step() {
   apply_velocity_boundary(u, t1);
   // φ: the total and relaxed forms solve for q^{n+1/2} itself, the incremental form for
   // q^{n+1/2} − q^{n−1/2}.
-  VecX phi = order == 0 ? state_.p_half : extrapolate(state_.p_half, previous_.p_half, previous2_.p_half);
-  if (incremental) phi -= state_.p_half;
+  VecX phi(n);
+  parallel_rows(n, [&](Index i) {
+    double v = state_.p_half[i];
+    if (order > 0) {  // extrapolate's sums
+      v = c0 * state_.p_half[i];
+      if (c1 != 0.0) v += c1 * previous_.p_half[i];
+      if (c2 != 0.0) v += c2 * previous2_.p_half[i];
+    }
+    if (incremental) v -= state_.p_half[i];
+    phi[i] = v;
+  });
   std::array<VecX, 3> gp, ustar, unew;
   // Relaxed total form: τ, and D uⁿ (once per step).
   const double tau = relaxation_time();
@@ -825,10 +876,10 @@ StepReport ProjectionSolver::step() {
   bool converged = false;
   Index worst = -1;
   bool bc_terms_ready = false;
-  std::array<VecX, 3> bc_terms;
+  const std::array<VecX, 3>& bc_terms = bc_terms_;
   bool gp_ready = false;  // ∇φ of the current φ, kept from the last correction
   double previous_change = 0.0;  // the last iteration's max|Δu|, velocity units (momentum_forcing)
-  std::array<VecX, 3> filtered;  // see below
+  std::array<std::vector<double>, 3> base_gfd;  // base on the GFD fluid rows before the filter's iterate half
   std::array<VecX, 3> source;    // the fields whose divergence is the Poisson source
   for (int it = 0; it < params_.max_iterations; ++it) {
     auto t0 = Clock::now();
@@ -836,15 +887,21 @@ StepReport ProjectionSolver::step() {
     // STEP 1: point-Jacobi sweeps of the Crank–Nicolson momentum equation.
     std::array<VecX, 3> ut;  // the point-Jacobi sweeps' iterate
     if (!implicit_momentum) ut = u;
-    if (filtering) {  // filtered = base + the filter's half at the iterate (it differs on the GFD rows only)
-      if (it == 0) filtered = base;
+    if (filtering) {  // base_k = base + the filter's half at the iterate, in place: it differs on the GFD rows only
+      const auto m = static_cast<Index>(gfd_fluid_.size());
       for (int a = 0; a < dim; ++a) {
         const auto sa = static_cast<std::size_t>(a);
-        if (it > 0) parallel_rows(gfd_fluid_, [&](Index i) { filtered[sa][i] = base[sa][i]; });
-        subtract_filter(u[sa], 0.5, filtered[sa]);
+        if (it == 0) base_gfd[sa].resize(static_cast<std::size_t>(m));
+        parallel_rows(m, [&](Index k) {
+          const auto sk = static_cast<std::size_t>(k);
+          const Index i = gfd_fluid_[sk];
+          if (it == 0) base_gfd[sa][sk] = base[sa][i];
+          else base[sa][i] = base_gfd[sa][sk];
+        });
+        subtract_filter(u[sa], 0.5, base[sa]);
       }
     }
-    const std::array<VecX, 3>& base_k = filtering ? filtered : base;
+    const std::array<VecX, 3>& base_k = base;
     int iteration_pressure = 0, iteration_momentum = 0;
     // The previous iteration's max|Δu| (the first: the last step's first), for the forcings.
     const double last_change = it == 0 ? first_change_ : previous_change;
@@ -959,21 +1016,19 @@ StepReport ProjectionSolver::step() {
           return grid_.conditions[static_cast<std::size_t>(grid_.boundary_of[static_cast<std::size_t>(i)])].velocity_dirichlet();
         });
         if (need) {
-          std::array<VecX, 3> now;
+          std::array<VecX, 3>& now = bc_terms_now_;
           boundary_momentum_terms(state_.u, now);
-          bc_terms = now;
-          if (have_previous_) {
-            // u^{n−1}'s terms: the previous step's uⁿ terms when it computed them (the same values)
-            std::array<VecX, 3> old;
-            const bool cached = previous_.t == bc_terms_t_;
-            if (!cached) boundary_momentum_terms(previous_.u, old);
-            const std::array<VecX, 3>& older = cached ? bc_terms_last_ : old;
-            for (int a = 0; a < dim; ++a) {
-              const auto sa = static_cast<std::size_t>(a);
-              parallel_rows(dirichlet_, [&](Index i) { bc_terms[sa][i] = 1.5 * now[sa][i] - 0.5 * older[sa][i]; });
-            }
+          // u^{n−1}'s terms: the previous step's uⁿ terms when it computed them (the same values)
+          const bool cached = previous_.t == bc_terms_t_;
+          if (have_previous_ && !cached) boundary_momentum_terms(previous_.u, bc_terms_old_);
+          const std::array<VecX, 3>& older = cached ? bc_terms_last_ : bc_terms_old_;
+          for (int a = 0; a < dim; ++a) {
+            const auto sa = static_cast<std::size_t>(a);
+            if (bc_terms_[sa].size() != n) bc_terms_[sa] = VecX::Zero(n);
+            if (have_previous_) parallel_rows(dirichlet_, [&](Index i) { bc_terms_[sa][i] = 1.5 * now[sa][i] - 0.5 * older[sa][i]; });
+            else parallel_rows(dirichlet_, [&](Index i) { bc_terms_[sa][i] = now[sa][i]; });
           }
-          bc_terms_last_ = std::move(now);  // the next step's older terms
+          std::swap(bc_terms_last_, bc_terms_now_);  // the next step's older terms (its buffers reused)
           bc_terms_t_ = state_.t;
         }
       }
@@ -1019,11 +1074,14 @@ StepReport ProjectionSolver::step() {
     // STEP 3: correction.
     t0 = Clock::now();
     gradient_sums(grid_.stencils, dim, phinew, gp);  // also the next iteration's ∇φ
-    for (int a = 0; a < dim; ++a) {
-      const auto sa = static_cast<std::size_t>(a);
-      unew[sa] = ustar[sa];
-      parallel_rows(fluid_, [&](Index i) { unew[sa][i] -= dt * gp[sa][i]; });
-    }
+    for (int a = 0; a < dim; ++a) unew[static_cast<std::size_t>(a)].resize(n);
+    parallel_rows(n, [&](Index i) {  // u^{k+1} = u* − Δt ∇φ on fluid nodes, u* elsewhere
+      const bool fluid = grid_.role[static_cast<std::size_t>(i)] == NodeRole::fluid;
+      for (int a = 0; a < dim; ++a) {
+        const auto sa = static_cast<std::size_t>(a);
+        unew[sa][i] = fluid ? ustar[sa][i] - dt * gp[sa][i] : ustar[sa][i];
+      }
+    });
     gp_ready = true;
     apply_velocity_boundary(unew, t1);
     // Largest change and the first node reaching it (component-major order, as a serial scan
@@ -1092,17 +1150,38 @@ StepReport ProjectionSolver::step() {
                      params_.max_iterations, rep.change, params_.tolerance),
          worst);
   }
-  VecX p_half = incremental ? VecX(state_.p_half + phi) : phi;
-  VecX p = p_half + 0.5 * (p_half - state_.p_half);  // extrapolated to t^{n+1}
-  // Blow-up checks before the step is accepted.
-  double umax = 0.0;
-  Index at = -1;
-  for (Index i = 0; i < n; ++i) {
-    double s = 0.0;
-    for (int a = 0; a < dim; ++a) s += u[static_cast<std::size_t>(a)][i] * u[static_cast<std::size_t>(a)][i];
-    if (!std::isfinite(s) || !std::isfinite(p[i])) fail("nan", "a velocity or pressure became NaN or infinite", i);
-    if (s > umax * umax) { umax = std::sqrt(s); at = i; }
+  VecX p_half(n), p(n);
+  parallel_rows(n, [&](Index i) {
+    const double q = incremental ? state_.p_half[i] + phi[i] : phi[i];
+    p_half[i] = q;
+    p[i] = q + 0.5 * (q - state_.p_half[i]);  // extrapolated to t^{n+1}
+  });
+  // Blow-up checks before the step is accepted: the first node with a NaN or infinity, the
+  // first node of largest |u| (threads over rows, combined as a serial scan finds them).
+  double umax2 = 0.0;
+  Index at = -1, bad = -1;
+#pragma omp parallel if (n > 8192)
+  {
+    double m_loc = 0.0;
+    Index at_loc = -1, bad_loc = -1;
+#pragma omp for schedule(static) nowait
+    for (Index i = 0; i < n; ++i) {
+      double s = 0.0;
+      for (int a = 0; a < dim; ++a) s += u[static_cast<std::size_t>(a)][i] * u[static_cast<std::size_t>(a)][i];
+      if (!std::isfinite(s) || !std::isfinite(p[i])) {
+        if (bad_loc < 0) bad_loc = i;
+        continue;
+      }
+      if (s > m_loc) { m_loc = s; at_loc = i; }
+    }
+#pragma omp critical(flapfsi_flow_blowup)
+    {
+      if (bad_loc >= 0 && (bad < 0 || bad_loc < bad)) bad = bad_loc;
+      if (at_loc >= 0 && (m_loc > umax2 || (m_loc == umax2 && at_loc < at))) { umax2 = m_loc; at = at_loc; }
+    }
   }
+  if (bad >= 0) fail("nan", "a velocity or pressure became NaN or infinite", bad);
+  const double umax = std::sqrt(umax2);
   rep.cfl = umax * dt / grid_.h_min;
   if (rep.cfl > params_.cfl_max) {
     fail("cfl", fmt::format("the CFL number max|u| dt / h_min = {:.3g} exceeds cfl_max = {:.3g} "
@@ -1123,7 +1202,13 @@ StepReport ProjectionSolver::step() {
   state_.step = previous_.step + 1;
   div_state_ = divergence();  // also the next step's D uⁿ
   div_state_t_ = state_.t;
-  for (Index i : fluid_) rep.max_divergence = std::max(rep.max_divergence, std::abs(div_state_[i]));
+  {
+    double m = 0.0;
+    const auto nf = static_cast<Index>(fluid_.size());
+#pragma omp parallel for reduction(max : m) schedule(static) if (nf > 8192)
+    for (Index k = 0; k < nf; ++k) m = std::max(m, std::abs(div_state_[fluid_[static_cast<std::size_t>(k)]]));
+    rep.max_divergence = m;
+  }
   return rep;
 }
 

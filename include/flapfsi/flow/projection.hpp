@@ -275,6 +275,10 @@ class ProjectionSolver {
   /// boundary_momentum_terms of the state at time bc_terms_t_, kept for the next step, where
   /// it is the older of the two terms extrapolated (used when previous_.t == bc_terms_t_).
   std::array<VecX, 3> bc_terms_last_;
+  /// Buffers the boundary terms are computed into and extrapolated into (whole fields whose
+  /// rows off dirichlet_ stay zero), kept so that a step does not allocate and zero them.
+  std::array<VecX, 3> bc_terms_now_, bc_terms_old_, bc_terms_;
+  mutable std::array<VecX, 3> bc_vorticity_;  ///< boundary_momentum_terms' scratch (rotational form)
   double bc_terms_t_ = std::numeric_limits<double>::quiet_NaN();
   /// D u of the state at time div_state_t_ (the end of the last step): the next step's D uⁿ.
   VecX div_state_;

@@ -51,7 +51,7 @@ class LinearOperator {
   /// y = A x (y and x must not alias). Writes every entry of y: its contents on entry are
   /// undefined (the Krylov solvers reuse uninitialised work vectors).
   virtual void apply(const vector_type& x, const vector_type& y) const = 0;
-  /// The main diagonal (for Jacobi).
+  /// The main diagonal (for Jacobi). Writes every entry of d (Jacobi refills its last buffer).
   virtual void diagonal(const vector_type& d) const = 0;
   /// The operator as host CSR (direct solvers); assembled on demand.
   virtual HostCsr to_host_csr() const = 0;

@@ -26,7 +26,12 @@ class JacobiPreconditioner final : public Preconditioner<Space> {
     const Index n = A.rows();
     // the same values as at the last set-up: the inverse diagonal stands
     if (A.values_id() != 0 && A.values_id() == built_for_ && inv_diag_.extent(0) == static_cast<size_t>(n)) return;
-    Vector<Space> d("flapfsi::linalg::jacobi_diag", static_cast<size_t>(n));
+    // (the last set-up's buffer when it fits: refilled, not allocated and zeroed again)
+    Vector<Space> d = inv_diag_.extent(0) == static_cast<size_t>(n)
+                          ? inv_diag_
+                          : Vector<Space>(Kokkos::view_alloc(Kokkos::WithoutInitializing, "flapfsi::linalg::jacobi_diag"),
+                                          static_cast<size_t>(n));
+    built_for_ = 0;  // inv_diag_ may be overwritten below: stale until this set-up succeeds
     A.diagonal(d);
     int bad = -1;
     Kokkos::parallel_reduce(

@@ -15,6 +15,7 @@
 #include <chrono>
 #include <cmath>
 #include <iterator>
+#include <type_traits>
 
 namespace flapfsi::flow {
 
@@ -49,21 +50,15 @@ std::vector<Index> stencil_support(const gfd::StencilSet& s, const std::vector<I
   return out;
 }
 
-// Several first-derivative stencil sums in one pass over the rows, each field value read once
-// for all operators (instead of one whole-field product per operator and field, each with its
-// own output field): fn(r, d) for every row r with d[c][a] = Σ_j w_c(r, j) value(a, col_j),
-// c < Dim the operators dx, dy(, dz), a < NF; Diagonal: only d[c][c] (a divergence, NF = Dim).
-// Each sum is formed term by term in the stencil's order from 0, as StencilSet::apply, so it
-// is bitwise apply(ops[c], f_a)[r]. Runs of rows sharing a pattern read it once.
-// One term of the sums at row r for column col (derivative_sums).
-template <int Dim, int NF, bool Diagonal, class Value>
-inline void derivative_term(const double* const* w, Index j, Index col, const Value& value, double (&d)[Dim][NF]) {
+// One term of derivative_sums' sums at a row: column col, entry j of the row's pattern.
+template <int NOps, int NF, bool Diagonal, class Value>
+inline void derivative_term(const double* const* w, Index j, Index col, const Value& value, double (&d)[NOps][NF]) {
   if constexpr (Diagonal) {
-    for (int c = 0; c < Dim; ++c) d[c][c] += w[c][j] * value(c, col);
+    for (int c = 0; c < NOps; ++c) d[c][c] += w[c][j] * value(c, col);
   } else {
     double v[NF];
     for (int a = 0; a < NF; ++a) v[a] = value(a, col);
-    for (int c = 0; c < Dim; ++c)
+    for (int c = 0; c < NOps; ++c)
       for (int a = 0; a < NF; ++a) d[c][a] += w[c][j] * v[a];
   }
 }
@@ -73,59 +68,72 @@ inline void derivative_term(const double* const* w, Index j, Index col, const Va
 // sums still formed term by term in the stencil's order (so the same values bitwise; the
 // lattice's rows are such runs, 98 % of the sphere's; row by row with a run-time M these sums
 // were 13 % of a developed flow step at 2·10⁶ nodes).
-template <int M, int Dim, int NF, bool Diagonal, class Value, class Fn>
+template <int M, int NOps, int NF, bool Diagonal, class Value, class Fn>
 void derivative_run(Index begin, Index end, const Index* cols, const double* const* w, const Value& value,
                     const Fn& fn) {
   Index o[M];
-  double c[Dim][M];
-  const double* wc[Dim];
+  double c[NOps][M];
+  const double* wc[NOps];
   for (int j = 0; j < M; ++j) o[j] = cols[j] - begin;
-  for (int q = 0; q < Dim; ++q) {
+  for (int q = 0; q < NOps; ++q) {
     for (int j = 0; j < M; ++j) c[q][j] = w[q][j];
     wc[q] = c[q];
   }
 #pragma omp simd
   for (Index r = begin; r < end; ++r) {
-    double d[Dim][NF] = {};
-    for (int j = 0; j < M; ++j) derivative_term<Dim, NF, Diagonal>(wc, j, r + o[j], value, d);
+    double d[NOps][NF] = {};
+    for (int j = 0; j < M; ++j) derivative_term<NOps, NF, Diagonal>(wc, j, r + o[j], value, d);
     fn(r, d);
   }
 }
 
-template <int Dim, int NF, bool Diagonal, class Value, class Fn>
+// Several stencil sums in one pass over the rows, each field value read once for all
+// operators (instead of one whole-field product per operator and field, each with its own
+// output field): fn(r, d) for every row r with d[c][a] = Σ_j w_c(r, j) value(a, col_j), c < Dim
+// the operators dx, dy(, dz) and, with Lap, c = Dim the Laplacian; a < NF. Diagonal: only
+// d[c][c] (a divergence, NF = Dim; with Lap also d[Dim][Dim], the Laplacian of field Dim).
+// Each sum is formed term by term in the stencil's order from 0, as StencilSet::apply, so it
+// is bitwise apply(op_c, f_a)[r]. Runs of rows sharing a pattern read it once.
+template <int Dim, int NF, bool Diagonal, bool Lap = false, class Value, class Fn>
 void derivative_sums(const gfd::StencilSet& st, const Value& value, const Fn& fn) {
-  static_assert(!Diagonal || NF == Dim, "a divergence has one field per direction");
-  const auto ops = gfd::node_operators(Dim);
+  constexpr int NOps = Dim + (Lap ? 1 : 0);
+  static_assert(!Diagonal || NF == NOps, "a divergence has one field per direction (and one for the Laplacian)");
+  std::array<gfd::Operator, NOps> ops;
+  {
+    const auto first = gfd::node_operators(Dim);
+    for (int c = 0; c < Dim; ++c) ops[static_cast<std::size_t>(c)] = first[static_cast<std::size_t>(c)];
+    if constexpr (Lap) ops[Dim] = gfd::Operator::laplacian;
+  }
   const std::vector<gfd::StencilSet::Span>& spans = st.spans();
   const auto nspans = static_cast<Index>(spans.size());
   const Index n = st.rows();
 #pragma omp parallel for schedule(dynamic, 16) if (n > 8192)
   for (Index k = 0; k < nspans; ++k) {
     const gfd::StencilSet::Span& sp = spans[static_cast<std::size_t>(k)];
-    const double* w[Dim];
+    const double* w[NOps];
     if (sp.shared) {  // a run's rows read its first row's pattern
-      for (int c = 0; c < Dim; ++c) w[c] = st.weights(sp.begin, ops[static_cast<std::size_t>(c)]);
+      for (int c = 0; c < NOps; ++c) w[c] = st.weights(sp.begin, ops[static_cast<std::size_t>(c)]);
       const Index* cols = st.neighbours(sp.begin);
       const Index m = st.row_size(sp.begin);
       constexpr Index lattice_m = 2 * Dim + 1;  // the Cartesian rows' pattern
       if (m == lattice_m) {
-        derivative_run<lattice_m, Dim, NF, Diagonal>(sp.begin, sp.end, cols, w, value, fn);
+        derivative_run<lattice_m, NOps, NF, Diagonal>(sp.begin, sp.end, cols, w, value, fn);
         continue;
       }
       for (Index r = sp.begin; r < sp.end; ++r) {
         const Index shift = r - sp.begin;
-        double d[Dim][NF] = {};
-        for (Index j = 0; j < m; ++j) derivative_term<Dim, NF, Diagonal>(w, j, cols[j] + shift, value, d);
+        double d[NOps][NF] = {};
+        for (Index j = 0; j < m; ++j) derivative_term<NOps, NF, Diagonal>(w, j, cols[j] + shift, value, d);
         fn(r, d);
       }
       continue;
     }
     for (Index r = sp.begin; r < sp.end; ++r) {
-      for (int c = 0; c < Dim; ++c) w[c] = st.weights(r, ops[static_cast<std::size_t>(c)]);
+      for (int c = 0; c < NOps; ++c) w[c] = st.weights(r, ops[static_cast<std::size_t>(c)]);
       const Index* cols = st.neighbours(r);
       const Index m = st.row_size(r);
-      double d[Dim][NF] = {};
-      for (Index j = 0; j < m; ++j) derivative_term<Dim, NF, Diagonal>(w, j, cols[j], value, d);
+      double d[NOps][NF] = {};
+      for (Index j = 0; j < m; ++j) derivative_term<NOps, NF, Diagonal>(w, j, cols[j], value, d);
       fn(r, d);
     }
   }
@@ -154,6 +162,35 @@ void gradient_sums(const gfd::StencilSet& st, int dim, const VecX& f, std::array
   };
   if (dim == 3) derivative_sums<3, 1, false>(st, value, store);
   else derivative_sums<2, 1, false>(st, value, store);
+}
+
+// Picard matrix rows [begin, end) of a run of fluid rows with an M-point pattern (weights wl of
+// the Laplacian, wd of the first derivatives; rows M values apart from out), in SIMD lanes:
+// row r, entry j: δ_j0 − Δt/2 (ν wl_j − Σ_d (ũ_d − u^g_d)(r) wd_dj), summed as the row-by-row
+// refill sums it (the same values).
+template <int M, int Dim>
+void momentum_run(Index begin, Index end, const double* wl, const double* const* wd, const std::array<VecX, 3>& ut,
+                  const std::array<VecX, 3>& ug, double nu, double dt, double* out) {
+  double cl[M], cd[Dim][M];
+  const double* u[Dim];
+  const double* g[Dim];
+  for (int j = 0; j < M; ++j) cl[j] = wl[j];
+  for (int d = 0; d < Dim; ++d) {
+    for (int j = 0; j < M; ++j) cd[d][j] = wd[d][j];
+    u[d] = ut[static_cast<std::size_t>(d)].data();
+    g[d] = ug[static_cast<std::size_t>(d)].data();
+  }
+#pragma omp simd
+  for (Index r = begin; r < end; ++r) {
+    double a[Dim];
+    for (int d = 0; d < Dim; ++d) a[d] = u[d][r] - g[d][r];
+    double* o = out + (r - begin) * M;
+    for (int j = 0; j < M; ++j) {
+      double c = nu * cl[j];
+      for (int d = 0; d < Dim; ++d) c -= a[d] * cd[d][j];
+      o[j] = (j == 0 ? 1.0 : 0.0) - 0.5 * dt * c;
+    }
+  }
 }
 }  // namespace
 
@@ -385,6 +422,9 @@ struct ProjectionSolver::Pressure {
 struct ProjectionSolver::Momentum {
   enum Kind : char { fluid, velocity, zero_gradient };
   std::vector<char> kind;
+  // Per stencil span: a run of fluid rows with the lattice's (2 dim + 1)-point pattern, whose
+  // matrix rows are then consecutive blocks of that size (refilled in SIMD lanes).
+  std::vector<char> lattice_run;
   std::shared_ptr<linalg::CsrMatrix<linalg::DefaultSpace>> op;  // its values are refilled in place
   std::unique_ptr<linalg::InterleavedCsr<linalg::DefaultSpace>> op_components;  // op ⊗ I_dim
   std::unique_ptr<linalg::LinearSolver<linalg::DefaultSpace>> solver;
@@ -790,18 +830,28 @@ StepReport ProjectionSolver::step() {
     parallel_rows(n, [&](Index i) { diag[i] = grid_.stencils.weights(i, lap)[0]; });
   }
   std::array<VecX, 3> base, conv, gpn;
-  convective(state_.u, conv);
   if (incremental) gradient_sums(grid_.stencils, dim, state_.p_half, gpn);  // ∇q^{n−1/2}: incremental form only
-  for (int a = 0; a < dim; ++a) {
-    const auto sa = static_cast<std::size_t>(a);
-    const VecX lu = grid_.stencils.apply(lap, state_.u[sa]);
-    base[sa] = VecX(n);
+  {
+    // F(uⁿ) = −((uⁿ − u^g)·∇) uⁿ + ν ∇²uⁿ in one pass: the convective sums (convective()'s)
+    // and the Laplacians (StencilSet::apply's) of every component, the same values bitwise.
+    for (int a = 0; a < dim; ++a) base[static_cast<std::size_t>(a)].resize(n);
     const double half_dt = 0.5 * dt;
-    parallel_rows(n, [&](Index i) {
-      double b = state_.u[sa][i] + half_dt * (conv[sa][i] + nu * lu[i]);
-      if (incremental) b -= dt * gpn[sa][i];
-      base[sa][i] = b;
-    });
+    const std::array<VecX, 3>& un = state_.u;
+    auto value = [&](int a, Index col) { return un[static_cast<std::size_t>(a)][col]; };
+    auto form = [&](Index r, const auto& d) {
+      constexpr int D = static_cast<int>(std::extent_v<std::remove_reference_t<decltype(d)>>) - 1;  // d[D]: the Laplacians
+      for (int a = 0; a < D; ++a) {
+        const auto sa = static_cast<std::size_t>(a);
+        double c = 0.0;
+        for (int q = 0; q < D; ++q)
+          c -= (un[static_cast<std::size_t>(q)][r] - ug_[static_cast<std::size_t>(q)][r]) * d[q][a];
+        double b = un[sa][r] + half_dt * (c + nu * d[D][a]);
+        if (incremental) b -= dt * gpn[sa][r];
+        base[sa][r] = b;
+      }
+    };
+    if (dim == 3) derivative_sums<3, 3, false, true>(grid_.stencils, value, form);
+    else derivative_sums<2, 2, false, true>(grid_.stencils, value, form);
   }
   // Biharmonic filter on the GFD fluid nodes (FlowParams::gfd_filter), a term of the momentum
   // equation taken Crank–Nicolson like the rest: half at uⁿ here, half at the iterate below.
@@ -982,7 +1032,6 @@ StepReport ProjectionSolver::step() {
       // Source D u*/Δt; relaxed: D(u* − uⁿ)/Δt + D(uⁿ + u)/(2τ)
       //   = D(u*/Δt + u/(2τ)) + (1/(2τ) − 1/Δt) D uⁿ   (u the latest iterate; one divergence).
       // (the source field per node first: its divisions once per node, not once per stencil entry)
-      VecX div;
       const double two_tau = 2.0 * tau;
       for (int c = 0; c < dim; ++c) source[static_cast<std::size_t>(c)].resize(n);
       parallel_rows(n, [&](Index i) {
@@ -991,20 +1040,26 @@ StepReport ProjectionSolver::step() {
           source[sc][i] = tau > 0.0 ? ustar[sc][i] / dt + u[sc][i] / two_tau : ustar[sc][i] / dt;
         }
       });
-      divergence_sums(grid_.stencils, dim, [&](int c, Index col) { return source[static_cast<std::size_t>(c)][col]; }, div);
-      if (tau > 0.0) {
-        const double k = 0.5 / tau - 1.0 / dt;
-        parallel_rows(n, [&](Index i) { div[i] += k * div_n[i]; });
-      }
-      if (compensate) {
-        // (1 + β) L φ^{k+1} = source + β L φ^k (FlowParams::relaxed_implicit_divergence),
-        // divided by 1 + β so that the matrix stays L: the fixed point is the same.
-        const VecX lphi = grid_.stencils.apply(lap, phi);  // (the whole product: its runs are cheaper)
-        parallel_rows(fluid_, [&](Index i) {
-          rhs[static_cast<std::size_t>(i)] = (div[i] + beta * lphi[i]) / (1.0 + beta);
-        });
+      // One pass: D(source) (divergence_sums' sums), + k D uⁿ (relaxed), and with the
+      // compensation (FlowParams::relaxed_implicit_divergence)
+      //   (1 + β) L φ^{k+1} = source + β L φ^k, divided by 1 + β so that the matrix stays L
+      // (the fixed point is the same), L φ^k = StencilSet::apply's Laplacian, the same values
+      // bitwise. Written on every row; the boundary rows are overwritten below.
+      const double k_div = tau > 0.0 ? 0.5 / tau - 1.0 / dt : 0.0;
+      auto source_value = [&](int c, Index col) { return c < dim ? source[static_cast<std::size_t>(c)][col] : phi[col]; };
+      auto to_rhs = [&](Index r, const auto& d) {
+        constexpr int D = static_cast<int>(std::extent_v<std::remove_reference_t<decltype(d)>>);  // compensate: D = dim + 1
+        double s = 0.0;
+        for (int c = 0; c < dim; ++c) s += d[c][c];
+        if (tau > 0.0) s += k_div * div_n[r];
+        rhs[static_cast<std::size_t>(r)] = compensate ? (s + beta * d[D - 1][D - 1]) / (1.0 + beta) : s;
+      };
+      if (dim == 3) {
+        if (compensate) derivative_sums<3, 4, true, true>(grid_.stencils, source_value, to_rhs);
+        else derivative_sums<3, 3, true>(grid_.stencils, source_value, to_rhs);
       } else {
-        parallel_rows(fluid_, [&](Index i) { rhs[static_cast<std::size_t>(i)] = div[i]; });
+        if (compensate) derivative_sums<2, 3, true, true>(grid_.stencils, source_value, to_rhs);
+        else derivative_sums<2, 2, true>(grid_.stencils, source_value, to_rhs);
       }
       // Momentum-equation Neumann data on velocity boundaries at t^{n+1/2}. The convective and
       // viscous terms are extrapolated from the last two steps (3/2 F^n − 1/2 F^{n−1}, second
@@ -1250,6 +1305,15 @@ int ProjectionSolver::solve_momentum(const std::array<VecX, 3>& ut, const std::a
     }
     A.values.assign(A.colind.size(), 0.0);
     for (Index i = 0; i < n; ++i) A.values[static_cast<std::size_t>(A.rowptr[static_cast<std::size_t>(i)])] = 1.0;
+    const std::vector<gfd::StencilSet::Span>& sp_all = grid_.stencils.spans();
+    M->lattice_run.assign(sp_all.size(), 0);
+    for (std::size_t k = 0; k < sp_all.size(); ++k) {
+      const gfd::StencilSet::Span& sp = sp_all[k];
+      bool run = sp.shared && sp.end > sp.begin;
+      for (Index i = sp.begin; run && i < sp.end; ++i)
+        run = M->kind[static_cast<std::size_t>(i)] == Momentum::fluid && grid_.stencils.row_size(i) == 2 * dim + 1;
+      M->lattice_run[k] = run ? 1 : 0;
+    }
     M->op = std::make_shared<linalg::CsrMatrix<linalg::DefaultSpace>>(std::move(A));
     M->op_components = std::make_unique<linalg::InterleavedCsr<linalg::DefaultSpace>>(M->op, dim);
     const linalg::SolverParams sp = linalg::SolverParams{}.with_type("bicgstab").with_preconditioner("jacobi")
@@ -1278,6 +1342,14 @@ int ProjectionSolver::solve_momentum(const std::array<VecX, 3>& ut, const std::a
       const gfd::StencilSet::Span& sp = spans[static_cast<std::size_t>(k)];
       const double* wl = nullptr;
       const double* wd[3] = {nullptr, nullptr, nullptr};
+      if (M.lattice_run[static_cast<std::size_t>(k)]) {
+        wl = grid_.stencils.weights(sp.begin, gfd::Operator::laplacian);
+        for (int d = 0; d < dim; ++d) wd[d] = grid_.stencils.weights(sp.begin, ops[static_cast<std::size_t>(d)]);
+        double* out = values + rowptr[static_cast<std::size_t>(sp.begin)];
+        if (dim == 3) momentum_run<7, 3>(sp.begin, sp.end, wl, wd, ut, ug_, nu, dt, out);
+        else momentum_run<5, 2>(sp.begin, sp.end, wl, wd, ut, ug_, nu, dt, out);
+        continue;
+      }
       for (Index i = sp.begin; i < sp.end; ++i) {
         const auto si = static_cast<std::size_t>(i);
         if (M.kind[si] != Momentum::fluid) continue;

@@ -352,7 +352,7 @@ struct ProjectionSolver::Pressure {
 
   // atol: the residual 2-norm at which a Krylov solve may stop before rtol (pressure_forcing;
   // never below the user's own atol).
-  std::vector<double> solve(std::vector<double> rhs, const VecX& guess, int* iterations, double atol = 0.0) {
+  VecX solve(std::vector<double> rhs, const VecX& guess, int* iterations, double atol = 0.0) {
     const Index n = A.rows;
     if (singular) {
       double lb = 0.0;
@@ -363,10 +363,11 @@ struct ProjectionSolver::Pressure {
       last_incompatibility = c;
       if (unknown_of.empty()) rhs[static_cast<std::size_t>(pin)] = 0.0;  // pinned system
     }
-    std::vector<double> p;
+    VecX p(n);
     *iterations = 0;
     if (lu) {
-      p = lu->solve(rhs, /*refine=*/false);  // the LU's backward error is far below the projection tolerance
+      const std::vector<double> x = lu->solve(rhs, /*refine=*/false);  // the LU's backward error is far below the projection tolerance
+      parallel_rows(n, [&](Index i) { p[i] = x[static_cast<std::size_t>(i)]; });
     } else {
       auto bh = Kokkos::create_mirror_view(b);
       auto xh = Kokkos::create_mirror_view(x);
@@ -398,18 +399,14 @@ struct ProjectionSolver::Pressure {
                       r.solver, r.preconditioner, r.relative_residual, r.iterations, krylov->params().rtol);
       }
       Kokkos::deep_copy(xh, x);
-      if (unknown_of.empty()) {
-        p.assign(xh.data(), xh.data() + n);
-      } else {
-        p.resize(static_cast<std::size_t>(n));
-        parallel_rows(n, [&](Index i) { p[static_cast<std::size_t>(i)] = xh(unknown_of[static_cast<std::size_t>(i)]); });
-      }
+      if (unknown_of.empty()) parallel_rows(n, [&](Index i) { p[i] = xh(i); });
+      else parallel_rows(n, [&](Index i) { p[i] = xh(unknown_of[static_cast<std::size_t>(i)]); });
     }
     if (singular) {
       double mean = 0.0;
-      for (double v : p) mean += v;
+      for (Index i = 0; i < n; ++i) mean += p[i];
       mean /= static_cast<double>(n);
-      for (double& v : p) v -= mean;
+      for (Index i = 0; i < n; ++i) p[i] -= mean;
     }
     return p;
   }
@@ -789,15 +786,14 @@ int ProjectionSolver::project(std::array<VecX, 3>& u, double t) {
   std::vector<double> rhs(static_cast<std::size_t>(n), 0.0);  // boundary rows: homogeneous data
   for (Index i : fluid_) rhs[static_cast<std::size_t>(i)] = div[i];
   int kit = 0;
-  std::vector<double> pv;
+  VecX phi;
   try {
-    pv = pressure_->solve(std::move(rhs), VecX::Zero(n), &kit);
+    phi = pressure_->solve(std::move(rhs), VecX::Zero(n), &kit);
   } catch (const NumericalError& e) {
     FLAPFSI_THROW(NumericalError, "flow: the projection of the initial velocity failed: {}; set "
                                   "project_initial = false or fix the pressure solver settings",
                   e.message());
   }
-  const VecX phi = Eigen::Map<const VecX>(pv.data(), n);
   for (int c = 0; c < grid_.dim; ++c) {
     const auto sc = static_cast<std::size_t>(c);
     const VecX g = grid_.stencils.apply(ops[sc], phi);
@@ -1113,14 +1109,13 @@ StepReport ProjectionSolver::step() {
         rhs[si] = g - npn;
       }
     }
-    VecX phinew(n);
+    VecX phinew;
     try {
       int kit = 0;
-      const std::vector<double> pv = pressure_->solve(std::move(rhs), phi, &kit,
-                                                      params_.pressure_forcing * M_PI * last_change / (dt * domain_diagonal_));
+      phinew = pressure_->solve(std::move(rhs), phi, &kit,
+                                params_.pressure_forcing * M_PI * last_change / (dt * domain_diagonal_));
       rep.pressure_iterations += kit;
       iteration_pressure = kit;
-      parallel_rows(n, [&](Index i) { phinew[i] = pv[static_cast<std::size_t>(i)]; });
     } catch (const NumericalError& e) {
       fail("pressure", e.message(), -1);
     }

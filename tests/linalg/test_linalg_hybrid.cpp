@@ -354,7 +354,7 @@ TEST_CASE("vertex smoother and residual: the interior lines' path equals the row
   }
 }
 
-TEST_CASE("vertex smoother by planes and restriction by lines equal the two half sweeps and the mirrored weighting bitwise",
+TEST_CASE("vertex smoother by planes, from zero, and restriction by lines equal the half sweeps and the mirrored weighting bitwise",
           "[linalg][hybrid][multigrid]") {
   // vertex_rbgs_sweep updates a block's planes in one pass (first colour of plane p, then the
   // second colour of plane p − 1) and the blocks' end planes after: on every node it must give
@@ -383,6 +383,16 @@ TEST_CASE("vertex smoother by planes and restriction by lines equal the two half
       INFO("first colour " << first << ", lattice " << L.nx << "x" << L.ny << "x" << L.nz);
       CHECK(differ == 0);
       CHECK(got != x0);
+      // from_zero on an x holding other values = the sweep of a zeroed x
+      const auto zeroed = to_view<Space>(std::vector<double>(m, 0.0));
+      const auto dirty = to_view<Space>(x0);
+      vertex_rbgs_sweep<Space>(c, bv, zeroed, first);
+      vertex_rbgs_sweep<Space>(c, bv, dirty, first, /*from_zero=*/true);
+      const std::vector<double> z = to_host(zeroed), dz = to_host(dirty);
+      differ = 0;
+      for (std::size_t i = 0; i < m; ++i) differ += z[i] != dz[i] ? 1 : 0;
+      CHECK(differ == 0);
+      CHECK(dz != x0);
     }
     // restriction to the lattice with every other node (odd extents here where they halve)
     if ((L.nx - 1) % 2 != 0 || (L.ny - 1) % 2 != 0 || (L.nz > 1 && (L.nz - 1) % 2 != 0)) continue;

@@ -136,12 +136,22 @@ namespace detail {
 /// The nodes of lattice line `line` (j = line % ny, k = line / ny) with (i + j + k) % 2 == color
 /// of a red-black Gauss–Seidel half sweep of A_L x = b. Lines inside the lattice skip
 /// vertex_row's face tests on their interior nodes (the same sums in the same order, so the
-/// same result bitwise).
+/// same result bitwise). from_zero: the other colour's nodes hold zeros, so x = (b + 0) / d
+/// without reading x (what the sweep gives on a zeroed x, bitwise; x need not be zeroed).
 template <class Space>
 KOKKOS_INLINE_FUNCTION void vertex_rbgs_line(const VertexCoeffs& c, const Vector<Space>& b,
-                                             const Vector<Space>& x, int line, int color) {
+                                             const Vector<Space>& x, int line, int color,
+                                             bool from_zero = false) {
   const int j = line % c.ny, k = line / c.ny;
   const int first = (j + k + color) & 1;
+  if (from_zero) {
+    const double d = 2.0 * (c.nz > 1 ? 3 : 2) * c.c;  // vertex_row's d off the Dirichlet nodes
+    for (int i = first; i < c.nx; i += 2) {
+      const int id = i + c.nx * line;
+      x(id) = (b(id) + 0.0) / (vertex_fixed(c, i, j, k) ? 1.0 : d);
+    }
+    return;
+  }
   auto row = [&](int i) {
     double d, s;
     vertex_row(c, x, i, j, k, d, s);
@@ -169,16 +179,18 @@ KOKKOS_INLINE_FUNCTION void vertex_rbgs_line(const VertexCoeffs& c, const Vector
 }  // namespace detail
 
 /// One red-black Gauss–Seidel half sweep of A_L x = b on nodes with (i + j + k) % 2 == color.
+/// from_zero: as on a zeroed x (see detail::vertex_rbgs_line).
 template <class Space>
 void vertex_rbgs_half_sweep(const VertexCoeffs& c, const Vector<Space>& b, const Vector<Space>& x,
-                            int color) {
+                            int color, bool from_zero = false) {
   Kokkos::parallel_for(
       "flapfsi::linalg::vertex_rbgs", Kokkos::RangePolicy<Space>(0, c.ny * c.nz),
-      KOKKOS_LAMBDA(const int line) { detail::vertex_rbgs_line<Space>(c, b, x, line, color); });
+      KOKKOS_LAMBDA(const int line) { detail::vertex_rbgs_line<Space>(c, b, x, line, color, from_zero); });
 }
 
 /// One red-black Gauss–Seidel sweep of A_L x = b: the half sweep of colour `first`, then that of
-/// 1 − first; bitwise what the two half sweeps give. On host spaces by planes (k = const in 3-D,
+/// 1 − first; bitwise what the two half sweeps give. from_zero: as on a zeroed x, whatever x
+/// holds (every node is written: the V-cycle's first sweep needs no zero fill). On host spaces by planes (k = const in 3-D,
 /// lines in 2-D), in one pass: each thread takes a block of planes and updates plane p's first
 /// colour, then plane p − 1's second (which reads only first-colour nodes of planes p − 2..p, all
 /// updated by then; plane p + 1's first colour still reads plane p's old second colour); the
@@ -188,7 +200,7 @@ void vertex_rbgs_half_sweep(const VertexCoeffs& c, const Vector<Space>& b, const
 /// fewer than 8 planes per thread, run the two half sweeps.
 template <class Space>
 void vertex_rbgs_sweep(const VertexCoeffs& c, const Vector<Space>& b, const Vector<Space>& x,
-                       int first) {
+                       int first, bool from_zero = false) {
   const int second = 1 - first;
   if constexpr (host_space_v<Space>) {
     const int planes = c.nz > 1 ? c.nz : c.ny;
@@ -196,8 +208,9 @@ void vertex_rbgs_sweep(const VertexCoeffs& c, const Vector<Space>& b, const Vect
     const int blocks = std::min(static_cast<int>(Space().concurrency()), planes / 8);
     if (blocks >= 1) {
       auto plane = [=](int p, int color) {
+        const bool zero = from_zero && color == first;
         for (int l = 0; l < lines_per_plane; ++l)
-          detail::vertex_rbgs_line<Space>(c, b, x, p * lines_per_plane + l, color);
+          detail::vertex_rbgs_line<Space>(c, b, x, p * lines_per_plane + l, color, zero);
       };
       auto block = [=](int t, int& p0, int& p1) {
         p0 = static_cast<int>(static_cast<long>(planes) * t / blocks);
@@ -222,7 +235,7 @@ void vertex_rbgs_sweep(const VertexCoeffs& c, const Vector<Space>& b, const Vect
       return;
     }
   }
-  vertex_rbgs_half_sweep<Space>(c, b, x, first);
+  vertex_rbgs_half_sweep<Space>(c, b, x, first, from_zero);
   vertex_rbgs_half_sweep<Space>(c, b, x, second);
 }
 
@@ -585,8 +598,9 @@ class VertexMultigrid {
     Vector<Space> b, x, r;
   };
 
-  void smooth(const Level& L, int sweeps, bool reverse) const {
-    for (int s = 0; s < sweeps; ++s) vertex_rbgs_sweep<Space>(L.c, L.b, L.x, reverse ? 1 : 0);
+  // from_zero: the first sweep as on x = 0 (x is not read, so it need not be zeroed first).
+  void smooth(const Level& L, int sweeps, bool reverse, bool from_zero = false) const {
+    for (int s = 0; s < sweeps; ++s) vertex_rbgs_sweep<Space>(L.c, L.b, L.x, reverse ? 1 : 0, from_zero && s == 0);
   }
 
   void vcycle(std::size_t l) const {
@@ -599,8 +613,9 @@ class VertexMultigrid {
       Kokkos::deep_copy(L.x, xv);
       return;
     }
-    Kokkos::deep_copy(L.x, 0.0);
-    if (l + 1 == levels_.size()) {
+    const bool coarsest = l + 1 == levels_.size();
+    if (coarsest || params_.mg_pre_sweeps == 0) Kokkos::deep_copy(L.x, 0.0);
+    if (coarsest) {
       if (singular_) {
         const double m = dot<Space>(coarse_left_, L.b);
         Kokkos::View<double*, typename Space::memory_space> b = L.b;
@@ -615,7 +630,7 @@ class VertexMultigrid {
       return;
     }
     const Level& C = levels_[l + 1];
-    smooth(L, params_.mg_pre_sweeps, false);
+    smooth(L, params_.mg_pre_sweeps, false, /*from_zero=*/true);  // (x = 0 not filled: see smooth)
     vertex_residual<Space>(L.c, L.b, L.x, L.r);
     vertex_restrict<Space>(L.c, C.c, L.r, C.b);
     vcycle(l + 1);

@@ -12,8 +12,24 @@ function(flapfsi_target_warnings target)
     if(FLAPFSI_WERROR)
       target_compile_options(${target} PRIVATE -Werror)
     endif()
+    # GCC 12's AVX-512 intrinsics start from _mm256_undefined_pd(), which -Wmaybe-uninitialized
+    # reports wherever Eigen's reductions inline them (GCC bug 105593): off with -march=native.
+    if(FLAPFSI_NATIVE_ARCH AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+      target_compile_options(${target} PRIVATE -Wno-maybe-uninitialized)
+    endif()
   endif()
 endfunction()
+
+# FLAPFSI_NATIVE_ARCH (CMakeLists.txt): checked once, applied to every library, public.
+if(FLAPFSI_NATIVE_ARCH)
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag("-march=native -ffp-contract=off" FLAPFSI_COMPILER_HAS_MARCH_NATIVE)
+  if(NOT FLAPFSI_COMPILER_HAS_MARCH_NATIVE)
+    message(FATAL_ERROR "FLAPFSI_NATIVE_ARCH=ON: expected a compiler that accepts -march=native -ffp-contract=off, "
+                        "${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION} (${CMAKE_CXX_COMPILER}) does not; "
+                        "configure with -DFLAPFSI_NATIVE_ARCH=OFF")
+  endif()
+endif()
 
 function(flapfsi_add_library name)
   cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
@@ -35,6 +51,9 @@ function(flapfsi_add_library name)
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(${target} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
   flapfsi_target_warnings(${target})
+  if(FLAPFSI_NATIVE_ARCH)
+    target_compile_options(${target} PUBLIC $<$<COMPILE_LANGUAGE:CXX>:-march=native -ffp-contract=off>)
+  endif()
   target_link_libraries(flapfsi_flapfsi INTERFACE ${target})
   install(TARGETS ${target} EXPORT flapfsiTargets
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -164,19 +164,32 @@ void gradient_sums(const gfd::StencilSet& st, int dim, const VecX& f, std::array
   else derivative_sums<2, 1, false>(st, value, store);
 }
 
-// Picard matrix rows [begin, end) of a run of fluid rows with an M-point pattern (weights wl of
-// the Laplacian, wd of the first derivatives; rows M values apart from out), in SIMD lanes:
-// row r, entry j: δ_j0 − Δt/2 (ν wl_j − Σ_d (ũ_d − u^g_d)(r) wd_dj), summed as the row-by-row
-// refill sums it (the same values).
+// One fluid row of the Picard momentum matrix (ProjectionSolver::solve_momentum), entry j of m:
+// δ_j0 − Δt/2 (ν wl_j − Σ_d a_d wd_dj), a = ũ − u^g at the row, wl and wd the row's Laplacian
+// and first-derivative weights.
+inline void picard_entries(Index m, int dim, const double* wl, const double* const* wd, const double* a, double nu,
+                           double dt, double* out) {
+  for (Index j = 0; j < m; ++j) {
+    double c = nu * wl[j];
+    for (int d = 0; d < dim; ++d) c -= a[d] * wd[d][j];
+    out[j] = (j == 0 ? 1.0 : 0.0) - 0.5 * dt * c;
+  }
+}
+
+// picard_entries for the rows [begin, end) of a run of fluid rows with an M-point pattern (one
+// pattern's weights; rows M values apart from out), in SIMD lanes (M and Dim known at compile
+// time; the same values as row by row).
 template <int M, int Dim>
 void momentum_run(Index begin, Index end, const double* wl, const double* const* wd, const std::array<VecX, 3>& ut,
                   const std::array<VecX, 3>& ug, double nu, double dt, double* out) {
   double cl[M], cd[Dim][M];
+  const double* wcd[Dim];
   const double* u[Dim];
   const double* g[Dim];
   for (int j = 0; j < M; ++j) cl[j] = wl[j];
   for (int d = 0; d < Dim; ++d) {
     for (int j = 0; j < M; ++j) cd[d][j] = wd[d][j];
+    wcd[d] = cd[d];
     u[d] = ut[static_cast<std::size_t>(d)].data();
     g[d] = ug[static_cast<std::size_t>(d)].data();
   }
@@ -184,12 +197,7 @@ void momentum_run(Index begin, Index end, const double* wl, const double* const*
   for (Index r = begin; r < end; ++r) {
     double a[Dim];
     for (int d = 0; d < Dim; ++d) a[d] = u[d][r] - g[d][r];
-    double* o = out + (r - begin) * M;
-    for (int j = 0; j < M; ++j) {
-      double c = nu * cl[j];
-      for (int d = 0; d < Dim; ++d) c -= a[d] * cd[d][j];
-      o[j] = (j == 0 ? 1.0 : 0.0) - 0.5 * dt * c;
-    }
+    picard_entries(M, Dim, cl, wcd, a, nu, dt, out + (r - begin) * M);
   }
 }
 }  // namespace
@@ -1353,15 +1361,9 @@ int ProjectionSolver::solve_momentum(const std::array<VecX, 3>& ut, const std::a
           wl = grid_.stencils.weights(w_row, gfd::Operator::laplacian);
           for (int d = 0; d < dim; ++d) wd[d] = grid_.stencils.weights(w_row, ops[static_cast<std::size_t>(d)]);
         }
-        const Index m = grid_.stencils.row_size(i);
-        double* out = values + rowptr[si];
         double a[3] = {0.0, 0.0, 0.0};
         for (int d = 0; d < dim; ++d) a[d] = ut[static_cast<std::size_t>(d)][i] - ug_[static_cast<std::size_t>(d)][i];
-        for (Index j = 0; j < m; ++j) {
-          double c = nu * wl[j];
-          for (int d = 0; d < dim; ++d) c -= a[d] * wd[d][j];
-          out[j] = (j == 0 ? 1.0 : 0.0) - 0.5 * dt * c;
-        }
+        picard_entries(grid_.stencils.row_size(i), dim, wl, wd, a, nu, dt, values + rowptr[si]);
       }
     }
     parallel_rows(boundary_, [&](Index i) {  // zero-gradient rows: n·∇

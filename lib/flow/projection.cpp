@@ -464,6 +464,7 @@ ProjectionSolver::ProjectionSolver(FlowGrid grid, FlowParams params)
       dirichlet_.push_back(i);
   FLAPFSI_CHECK(!fluid_.empty(), ConfigError, "flow: the grid has no fluid nodes");
   filter_support_ = stencil_support(grid_.stencils, gfd_fluid_, n);
+  filter_support2_ = stencil_support(grid_.stencils, filter_support_, n);
   // The filter's fixed per-node factor (FlowParams::gfd_filter, gfd_filter_local_step): hᵢ⁴
   // from the Laplacian's diagonal, hᵢ² = 2 dim / |∇²ᵢᵢ|, times h_min/hᵢ per the node's own step.
   filter_h4_.resize(gfd_fluid_.size());
@@ -864,18 +865,34 @@ StepReport ProjectionSolver::step() {
   // (α Δt/Δt_f per step): a fixed rate whatever Δt.
   const bool filtering = params_.gfd_filter > 0.0 && !gfd_fluid_.empty();
   const double alpha = params_.gfd_filter * dt / params_.cfl_step(grid_.h_min);
-  // ∇²f is needed only where the GFD rows' Laplacian reads it (filter_support_).
-  VecX l1 = filtering ? VecX::Zero(n) : VecX();
-  auto subtract_filter = [&](const VecX& f, double weight, VecX& out) {
-    parallel_rows(filter_support_, [&](Index i) { l1[i] = grid_.stencils.apply(i, lap, f); });
+  // ∇²f is needed only where the GFD rows' Laplacian reads it (filter_support_; l1 holds it
+  // there and nothing elsewhere). All components in one pass over the rows, each row's pattern
+  // read once for them; each sum as StencilSet::apply(i, lap, ·) forms it (the same values).
+  std::array<VecX, 3> l1;
+  if (filtering)
+    for (int a = 0; a < dim; ++a) l1[static_cast<std::size_t>(a)] = VecX(n);
+  auto lap_sum = [&](Index i, const VecX& f) {
+    const double* w = grid_.stencils.weights(i, lap);
+    const Index* nb = grid_.stencils.neighbours(i);
+    const Index m = grid_.stencils.row_size(i);
+    double s = 0.0;
+    for (Index j = 0; j < m; ++j) s += w[j] * f[nb[j]];
+    return s;
+  };
+  // out[a] −= weight α h⁴ ∇²∇² f[a] on the GFD rows, a < dim
+  auto subtract_filter = [&](const std::array<const VecX*, 3>& f, double weight, const std::array<VecX*, 3>& out) {
+    parallel_rows(filter_support_, [&](Index i) {
+      for (int a = 0; a < dim; ++a) l1[static_cast<std::size_t>(a)][i] = lap_sum(i, *f[static_cast<std::size_t>(a)]);
+    });
     const auto m = static_cast<Index>(gfd_fluid_.size());
     parallel_rows(m, [&](Index k) {
       const Index i = gfd_fluid_[static_cast<std::size_t>(k)];
-      out[i] -= weight * alpha * filter_h4_[static_cast<std::size_t>(k)] * grid_.stencils.apply(i, lap, l1);
+      for (int a = 0; a < dim; ++a)
+        (*out[static_cast<std::size_t>(a)])[i] -=
+            weight * alpha * filter_h4_[static_cast<std::size_t>(k)] * lap_sum(i, l1[static_cast<std::size_t>(a)]);
     });
   };
-  if (filtering)
-    for (int a = 0; a < dim; ++a) subtract_filter(state_.u[static_cast<std::size_t>(a)], 0.5, base[static_cast<std::size_t>(a)]);
+  if (filtering) subtract_filter({&state_.u[0], &state_.u[1], &state_.u[2]}, 0.5, {&base[0], &base[1], &base[2]});
 
   // First iterate: u and q extrapolated in time (FlowParams::extrapolation_order; lower when
   // the history is shorter), f(t^{n+1}) ≈ Σ_k c_k f(t^{n−k}).
@@ -952,8 +969,8 @@ StepReport ProjectionSolver::step() {
           if (it == 0) base_gfd[sa][sk] = base[sa][i];
           else base[sa][i] = base_gfd[sa][sk];
         });
-        subtract_filter(u[sa], 0.5, base[sa]);
       }
+      subtract_filter({&u[0], &u[1], &u[2]}, 0.5, {&base[0], &base[1], &base[2]});
     }
     const std::array<VecX, 3>& base_k = base;
     int iteration_pressure = 0, iteration_momentum = 0;
@@ -965,19 +982,31 @@ StepReport ProjectionSolver::step() {
       // The filter's iterate half taken implicitly on the GFD rows (FlowParams::gfd_filter_sweeps):
       // w = v − ½α h⁴∇⁴(w − u^k), Richardson from w = v; zero correction at the fixed point.
       if (filtering && params_.gfd_filter_sweeps > 0) {
-        VecX d(n), d0(n), corr(n);
+        // All components at once (they do not couple). d = v − u^k is read only on the rows
+        // filter_support_'s stencils read (filter_support2_), d0 and corr only on the GFD rows:
+        // the fields hold nothing elsewhere.
+        std::array<VecX, 3> d, d0, corr;
         for (int a = 0; a < dim; ++a) {
           const auto sa = static_cast<std::size_t>(a);
-          parallel_rows(n, [&](Index i) { d[i] = ustar[sa][i] - u[sa][i]; });
+          d[sa] = VecX(n);
+          d0[sa] = VecX(n);
+          corr[sa] = VecX(n);
+          parallel_rows(filter_support2_, [&](Index i) { d[sa][i] = ustar[sa][i] - u[sa][i]; });
           // w − u^k = (v − u^k) + corr: only the GFD rows change, v stays in ustar's other rows
           // and, for these rows, in d0 = v − u^k.
-          parallel_rows(gfd_fluid_, [&](Index i) { d0[i] = d[i]; });
-          for (int sweep = 0; sweep < params_.gfd_filter_sweeps; ++sweep) {
-            parallel_rows(gfd_fluid_, [&](Index i) { corr[i] = 0.0; });
-            subtract_filter(d, 0.5, corr);
-            parallel_rows(gfd_fluid_, [&](Index i) { d[i] = d0[i] + corr[i]; });
+          parallel_rows(gfd_fluid_, [&](Index i) { d0[sa][i] = d[sa][i]; });
+        }
+        for (int sweep = 0; sweep < params_.gfd_filter_sweeps; ++sweep) {
+          for (int a = 0; a < dim; ++a) parallel_rows(gfd_fluid_, [&](Index i) { corr[static_cast<std::size_t>(a)][i] = 0.0; });
+          subtract_filter({&d[0], &d[1], &d[2]}, 0.5, {&corr[0], &corr[1], &corr[2]});
+          for (int a = 0; a < dim; ++a) {
+            const auto sa = static_cast<std::size_t>(a);
+            parallel_rows(gfd_fluid_, [&](Index i) { d[sa][i] = d0[sa][i] + corr[sa][i]; });
           }
-          parallel_rows(gfd_fluid_, [&](Index i) { ustar[sa][i] = u[sa][i] + d[i]; });
+        }
+        for (int a = 0; a < dim; ++a) {
+          const auto sa = static_cast<std::size_t>(a);
+          parallel_rows(gfd_fluid_, [&](Index i) { ustar[sa][i] = u[sa][i] + d[sa][i]; });
         }
       }
       // ustar now holds v = u^{n+1} candidate; u* = v + Δt ∇φ on fluid and velocity-boundary nodes.

@@ -296,6 +296,8 @@ class ProjectionSolver {
   /// Rows whose values the stencils of gfd_fluid_ (the filter) and of dirichlet_ (the
   /// rotational viscous term) read: the sorted union of those rows' neighbours.
   std::vector<Index> filter_support_, dirichlet_support_;
+  /// The rows filter_support_'s stencils read (where the filter sweeps need their field).
+  std::vector<Index> filter_support2_;
   std::vector<double> filter_h4_;  ///< per gfd_fluid_ row: hᵢ⁴ (× h_min/hᵢ with gfd_filter_local_step)
   /// Per boundary_ row: its condition's kind (apply_velocity_boundary runs several times per
   /// iteration; the condition's type is a string).

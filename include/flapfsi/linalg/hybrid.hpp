@@ -353,7 +353,11 @@ void vertex_prolong_add(const VertexCoeffs& f, const VertexCoeffs& cc, const Vec
 enum class RowKind : std::uint8_t { stencil = 0, csr = 1, inactive = 2 };
 
 namespace detail {
-/// y_i = scale ∇²_h x on stencil rows, x_i on inactive rows (CSR rows untouched).
+/// y_i = scale ∇²_h x on stencil rows, x_i on inactive rows, 0 on CSR rows (hybrid_csr_apply
+/// writes those after). Lines off the y and z faces compute the stencil on every interior
+/// node and keep it by the row's kind, a loop without branches that the compiler vectorises
+/// (with a branch per node this product ran at a third of the memory bandwidth); the stencil
+/// rows get the same sums as before, bitwise.
 template <class Space>
 void hybrid_lattice_apply(const VertexCoeffs& c, double scale,
                           const Kokkos::View<const std::uint8_t*, typename Space::memory_space>& kind,
@@ -365,17 +369,43 @@ void hybrid_lattice_apply(const VertexCoeffs& c, double scale,
         const double w = scale * c.c;
         const double wc = -2.0 * (c.nz > 1 ? 3.0 : 2.0) * w;
         const bool three_d = c.nz > 1;
-        for (int i = 0; i < c.nx; ++i) {
+        auto row = [&](int i) {
           const int id = i + c.nx * line;
           const std::uint8_t kd = kind(id);
           if (kd == 0) {
             double s = x(id - 1) + x(id + 1) + x(id - sy) + x(id + sy);
             if (three_d) s += x(id - sz) + x(id + sz);
             y(id) = w * s + wc * x(id);
-          } else if (kd == 2) {
-            y(id) = x(id);
+          } else {
+            y(id) = kd == 2 ? x(id) : 0.0;
+          }
+        };
+        const int j = line % c.ny, k = line / c.ny;
+        if (!detail::vertex_interior_line(c, j, k) || c.nx < 3) {
+          for (int i = 0; i < c.nx; ++i) row(i);
+          return;
+        }
+        row(0);
+        const int base = c.nx * line;
+        if (three_d) {
+          for (int i = 1; i < c.nx - 1; ++i) {
+            const int id = base + i;
+            double s = x(id - 1) + x(id + 1) + x(id - sy) + x(id + sy);
+            s += x(id - sz) + x(id + sz);  // (as row(): the z pair summed first)
+            const double st = w * s + wc * x(id);
+            const std::uint8_t kd = kind(id);
+            y(id) = kd == 0 ? st : (kd == 2 ? x(id) : 0.0);
+          }
+        } else {
+          for (int i = 1; i < c.nx - 1; ++i) {
+            const int id = base + i;
+            const double s = x(id - 1) + x(id + 1) + x(id - sy) + x(id + sy);
+            const double st = w * s + wc * x(id);
+            const std::uint8_t kd = kind(id);
+            y(id) = kd == 0 ? st : (kd == 2 ? x(id) : 0.0);
           }
         }
+        row(c.nx - 1);
       });
 }
 

@@ -40,6 +40,24 @@ TEST_CASE("CSR from triplets sums duplicates and multiplies like the host refere
   CHECK(to_host(d) == std::vector<double>{1.0, 4.0, 6.0});
   CHECK(B.to_host_csr().values == std::vector<double>{1.0, 2.0, 3.0, 4.0, 5.0, 6.0});
   CHECK(B.host_csr().rowptr == std::vector<int>{0, 2, 4, 6});
+  // The diagonal from the kept positions: a row without a diagonal entry gives 0; a pattern
+  // with a row holding two (a HostCsr given directly) sums them by scanning the rows.
+  HostCsr h;
+  h.rows = h.cols = 3;
+  h.rowptr = {0, 2, 3, 4};
+  h.colind = {0, 1, 0, 2};  // row 1 has no (1, 1)
+  h.values = {5.0, 1.0, 7.0, 2.0};
+  const CsrMatrix<Space> C(h);
+  CHECK(C.diagonal_positions().extent(0) == 3);
+  C.diagonal(d);
+  CHECK(to_host(d) == std::vector<double>{5.0, 0.0, 2.0});
+  h.rowptr = {0, 2, 3, 5};
+  h.colind = {0, 1, 1, 2, 2};  // row 1 now has (1, 1); row 2 two entries at (2, 2)
+  h.values = {5.0, 1.0, 7.0, 2.0, 3.0};
+  const CsrMatrix<Space> D(h);
+  CHECK(D.diagonal_positions().extent(0) == 0);
+  D.diagonal(d);
+  CHECK(to_host(d) == std::vector<double>{5.0, 7.0, 5.0});
 }
 
 TEST_CASE("matrix-free stencil equals its assembled CSR for every boundary combination") {

@@ -34,18 +34,26 @@ void csr_multiply_interleaved(const Kokkos::View<const int*, typename Space::mem
       });
 }
 
-/// d(K i + c) = A_ii for c < K (K = 1: the main diagonal).
+/// d(K i + c) = A_ii for c < K (K = 1: the main diagonal). diag_pos (empty: scan the rows):
+/// the position of each row's one diagonal entry, −1 where it has none (CsrMatrix keeps it;
+/// the scan read the whole pattern, 2 % of a developed flow step on the 2.16·10⁶-node sphere).
 template <class Space>
 void csr_diagonal_interleaved(const Kokkos::View<const int*, typename Space::memory_space>& rowptr,
                               const Kokkos::View<const int*, typename Space::memory_space>& colind,
                               const Kokkos::View<const double*, typename Space::memory_space>& values,
+                              const Kokkos::View<const int*, typename Space::memory_space>& diag_pos,
                               Index rows, int components, const Vector<Space>& d) {
+  const bool scan = diag_pos.extent(0) == 0;
   Kokkos::parallel_for(
       "flapfsi::linalg::csr_diagonal_interleaved", Kokkos::RangePolicy<Space>(0, static_cast<int>(rows)),
       KOKKOS_LAMBDA(const int i) {
         double s = 0.0;
-        for (int k = rowptr(i); k < rowptr(i + 1); ++k)
-          if (colind(k) == i) s += values(k);
+        if (scan) {
+          for (int k = rowptr(i); k < rowptr(i + 1); ++k)
+            if (colind(k) == i) s += values(k);
+        } else if (diag_pos(i) >= 0) {
+          s += values(diag_pos(i));  // (0 + a, as the scan sums it)
+        }
         for (int c = 0; c < components; ++c) d(components * i + c) = s;
       });
 }
@@ -69,6 +77,16 @@ class CsrMatrix final : public LinearOperator<Space> {
     colind_ = copy_to_space<int, memory_space>("flapfsi::linalg::csr_colind", host_.colind);
     values_ = copy_to_space<double, memory_space>("flapfsi::linalg::csr_values", host_.values);
     values_id_ = detail::next_operator_id();
+    // each row's diagonal entry (none: −1); a row with two keeps the scan for every row
+    std::vector<int> pos(static_cast<std::size_t>(host_.rows), -1);
+    bool repeated = false;
+    for (Index i = 0; i < host_.rows && !repeated; ++i)
+      for (int k = host_.rowptr[static_cast<std::size_t>(i)]; k < host_.rowptr[static_cast<std::size_t>(i) + 1]; ++k)
+        if (host_.colind[static_cast<std::size_t>(k)] == i) {
+          repeated = pos[static_cast<std::size_t>(i)] >= 0;
+          pos[static_cast<std::size_t>(i)] = k;
+        }
+    if (!repeated) diag_pos_ = copy_to_space<int, memory_space>("flapfsi::linalg::csr_diag_pos", pos);
   }
 
   Index rows() const override { return host_.rows; }
@@ -77,7 +95,7 @@ class CsrMatrix final : public LinearOperator<Space> {
     csr_multiply_interleaved<Space, 1>(rowptr_, colind_, values_, host_.rows, x, y);
   }
   void diagonal(const vector_type& d) const override {
-    csr_diagonal_interleaved<Space>(rowptr_, colind_, values_, host_.rows, 1, d);
+    csr_diagonal_interleaved<Space>(rowptr_, colind_, values_, diag_pos_, host_.rows, 1, d);
   }
   HostCsr to_host_csr() const override { return host_csr(); }
   std::string describe() const override {
@@ -87,6 +105,8 @@ class CsrMatrix final : public LinearOperator<Space> {
   Kokkos::View<const int*, memory_space> rowptr() const { return rowptr_; }
   Kokkos::View<const int*, memory_space> colind() const { return colind_; }
   Kokkos::View<const double*, memory_space> values() const { return values_; }
+  /// Each row's diagonal entry's position (−1: none); empty when a row has two.
+  Kokkos::View<const int*, memory_space> diagonal_positions() const { return diag_pos_; }
 
   /// The host copy (pattern and values) without copying it (after refill_values on a
   /// host-accessible space the values are first copied back from the matrix's own).
@@ -132,6 +152,7 @@ class CsrMatrix final : public LinearOperator<Space> {
   mutable bool host_values_stale_ = false;
   Kokkos::View<const int*, memory_space> rowptr_;
   Kokkos::View<const int*, memory_space> colind_;
+  Kokkos::View<const int*, memory_space> diag_pos_;  ///< see diagonal_positions()
   Kokkos::View<double*, memory_space> values_;
   std::uint64_t values_id_ = 0;
 };
@@ -160,7 +181,7 @@ class InterleavedCsr final : public LinearOperator<Space> {
     }
   }
   void diagonal(const vector_type& d) const override {
-    csr_diagonal_interleaved<Space>(A_->rowptr(), A_->colind(), A_->values(), A_->rows(), k_, d);
+    csr_diagonal_interleaved<Space>(A_->rowptr(), A_->colind(), A_->values(), A_->diagonal_positions(), A_->rows(), k_, d);
   }
   /// A ⊗ I_K assembled (direct solvers, tests).
   HostCsr to_host_csr() const override {

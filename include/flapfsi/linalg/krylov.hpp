@@ -185,10 +185,12 @@ class KrylovSolver : public LinearSolver<Space> {
     if (project_ && !M_->is_identity()) project_zero_mean<Space>(z);
   }
   /// r = b − A x.
-  static void residual(const LinearOperator<Space>& A, const Vector<Space>& b,
-                       const Vector<Space>& x, const Vector<Space>& r) {
+  /// r = b − A x; returns ||r|| (the subtraction and the sum of squares in one pass: the same
+  /// values as axpby then norm2).
+  static double residual(const LinearOperator<Space>& A, const Vector<Space>& b,
+                         const Vector<Space>& x, const Vector<Space>& r) {
     A.apply(x, r);
-    axpby<Space>(1.0, b, -1.0, r);
+    return std::sqrt(axpby_dot_self<Space>(1.0, b, -1.0, r));
   }
   void record(SolveResult& res, double rnorm) const {
     if (params_.record_history) res.history.push_back(rnorm);
@@ -208,8 +210,7 @@ class KrylovSolver : public LinearSolver<Space> {
       res.residual_norm = recursive_residual;
     } else {
       const Vector<Space> r = work(final_residual_slot, x.extent(0));
-      residual(A, b, x, r);
-      res.residual_norm = norm2<Space>(r);
+      res.residual_norm = residual(A, b, x, r);
     }
     check_finite(res.residual_norm, "the final residual", res.iterations);
     res.relative_residual = res.rhs_norm > 0.0 ? res.residual_norm / res.rhs_norm : 0.0;
@@ -267,8 +268,7 @@ class ConjugateGradient final : public KrylovSolver<Space> {
     const Vector<Space> r = this->work(0, n), p = this->work(1, n), q = this->work(2, n);
     const bool identity = this->M_->is_identity();
     const Vector<Space> z = identity ? r : this->work(3, n);
-    this->residual(A, b, x, r);
-    double rnorm = norm2<Space>(r);
+    double rnorm = this->residual(A, b, x, r);
     res.initial_residual = rnorm;
     this->record(res, rnorm);
     if (rnorm <= tgt) res.converged = true;
@@ -329,8 +329,7 @@ class BiCGStab final : public KrylovSolver<Space> {
     // The first residual r₀ goes to r̂ (the shadow residual, r̂ = r₀) and serves as the
     // iteration-1 residual and direction (p₁ = r₀) from there: no copies. r holds rₖ from
     // the first full step on.
-    this->residual(A, b, x, rhat);
-    double rnorm = norm2<Space>(rhat);
+    double rnorm = this->residual(A, b, x, rhat);
     res.initial_residual = rnorm;
     this->record(res, rnorm);
     if (rnorm <= tgt) res.converged = true;
@@ -409,8 +408,7 @@ class Gmres final : public KrylovSolver<Space> {
     bool first = true;
     while (true) {
       const Vector<Space> v0 = col(0);
-      this->residual(A, b, x, v0);
-      const double beta = norm2<Space>(v0);
+      const double beta = this->residual(A, b, x, v0);
       this->check_finite(beta, "||r||", total);
       if (first) {
         res.initial_residual = beta;
@@ -476,8 +474,7 @@ class Gmres final : public KrylovSolver<Space> {
       basis_update<Space>(Z, k, y, 1.0, x);  // x += Z y
       if (stop) {
         // Confirm with the true residual (the loop recomputes it).
-        this->residual(A, b, x, w);
-        if (norm2<Space>(w) <= tgt) {
+        if (this->residual(A, b, x, w) <= tgt) {
           res.converged = true;
           break;
         }

@@ -354,7 +354,7 @@ TEST_CASE("vertex smoother and residual: the interior lines' path equals the row
   }
 }
 
-TEST_CASE("vertex smoother by planes, from zero, and restriction by lines equal the half sweeps and the mirrored weighting bitwise",
+TEST_CASE("vertex smoother by planes, from zero, restriction and prolongation by lines equal their per-node forms bitwise",
           "[linalg][hybrid][multigrid]") {
   // vertex_rbgs_sweep updates a block's planes in one pass (first colour of plane p, then the
   // second colour of plane p − 1) and the blocks' end planes after: on every node it must give
@@ -430,6 +430,26 @@ TEST_CASE("vertex smoother by planes, from zero, and restriction by lines equal 
     INFO("restriction of lattice " << L.nx << "x" << L.ny << "x" << L.nz);
     CHECK(differ == 0);
     CHECK(fixed > 0);
+    // prolongation x += P xc against the interpolation written per fine node
+    const auto xf = to_view<Space>(x0);
+    vertex_prolong_add<Space>(c, cc, coarse, xf);
+    const std::vector<double> fine = to_host(xf);
+    differ = 0;
+    for (int k = 0; k < L.nz; ++k)
+      for (int j = 0; j < L.ny; ++j)
+        for (int i = 0; i < L.nx; ++i) {
+          const int is[2] = {i / 2, (i + 1) / 2}, js[2] = {j / 2, (j + 1) / 2}, ks[2] = {k / 2, (k + 1) / 2};
+          const int ni = (i & 1) ? 2 : 1, nj = (j & 1) ? 2 : 1, nk = (k & 1) ? 2 : 1;
+          double v = 0.0;
+          for (int kc = 0; kc < nk; ++kc)
+            for (int jb = 0; jb < nj; ++jb)
+              for (int ia = 0; ia < ni; ++ia)
+                v += got[static_cast<std::size_t>(is[ia] + C.nx * (js[jb] + C.ny * ks[kc]))];
+          const double want = x0[static_cast<std::size_t>(i + L.nx * (j + L.ny * k))] +
+                              ((i & 1) ? 0.5 : 1.0) * ((j & 1) ? 0.5 : 1.0) * ((k & 1) ? 0.5 : 1.0) * v;
+          differ += fine[static_cast<std::size_t>(i + L.nx * (j + L.ny * k))] != want ? 1 : 0;
+        }
+    CHECK(differ == 0);
   }
 }
 

@@ -335,16 +335,26 @@ void vertex_prolong_add(const VertexCoeffs& f, const VertexCoeffs& cc, const Vec
         const int K0 = k / 2, K1 = (k & 1) ? K0 + 1 : K0;
         const double wj = (j & 1) ? 0.5 : 1.0, wk = (k & 1) ? 0.5 : 1.0;
         const int nj = (j & 1) ? 2 : 1, nk = (k & 1) ? 2 : 1;
-        for (int i = 0; i < f.nx; ++i) {
-          const int I0 = i / 2, I1 = (i & 1) ? I0 + 1 : I0;
-          const double wi = (i & 1) ? 0.5 : 1.0;
-          const int ni = (i & 1) ? 2 : 1;
+        // the coarse lines' starts; even i = 2I copies coarse node I, odd i averages I and I + 1
+        // (per term in the order c, b, a, as the general form sums them: the same values)
+        int start[2][2];
+        for (int c = 0; c < 2; ++c)
+          for (int b = 0; b < 2; ++b) start[c][b] = cc.nx * ((b ? J1 : J0) + cc.ny * (c ? K1 : K0));
+        const int base = f.nx * line;
+        for (int I = 0; 2 * I < f.nx; ++I) {
           double v = 0.0;
           for (int c = 0; c < nk; ++c)
-            for (int b = 0; b < nj; ++b)
-              for (int a = 0; a < ni; ++a)
-                v += xc((a ? I1 : I0) + cc.nx * ((b ? J1 : J0) + cc.ny * (c ? K1 : K0)));
-          x(i + f.nx * line) += wi * wj * wk * v;
+            for (int b = 0; b < nj; ++b) v += xc(start[c][b] + I);
+          x(base + 2 * I) += 1.0 * wj * wk * v;
+          if (2 * I + 1 < f.nx) {
+            double u = 0.0;
+            for (int c = 0; c < nk; ++c)
+              for (int b = 0; b < nj; ++b) {
+                u += xc(start[c][b] + I);
+                u += xc(start[c][b] + I + 1);
+              }
+            x(base + 2 * I + 1) += 0.5 * wj * wk * u;
+          }
         }
       });
 }

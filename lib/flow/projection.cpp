@@ -164,6 +164,23 @@ void gradient_sums(const gfd::StencilSet& st, int dim, const VecX& f, std::array
   else derivative_sums<2, 1, false>(st, value, store);
 }
 
+// D[c][a] = Σ_j w_c(i, j) f_a(col_j), c < dim (the operators ops), a < nf, at row i: what
+// StencilSet::apply(i, ops[c], f_a) gives for each pair, with the row's pattern read once.
+inline void row_derivatives(const gfd::StencilSet& st, const std::vector<gfd::Operator>& ops, Index i, int dim,
+                            const std::array<const VecX*, 3>& f, int nf, double (&D)[3][3]) {
+  const Index* cols = st.neighbours(i);
+  const Index m = st.row_size(i);
+  for (int c = 0; c < dim; ++c) {
+    const double* w = st.weights(i, ops[static_cast<std::size_t>(c)]);
+    for (int a = 0; a < nf; ++a) {
+      const VecX& fa = *f[static_cast<std::size_t>(a)];
+      double s = 0.0;
+      for (Index j = 0; j < m; ++j) s += w[j] * fa[cols[j]];
+      D[c][a] = s;
+    }
+  }
+}
+
 // One fluid row of the Picard momentum matrix (ProjectionSolver::solve_momentum), entry j of m:
 // δ_j0 − Δt/2 (ν wl_j − Σ_d a_d wd_dj), a = ũ − u^g at the row, wl and wd the row's Laplacian
 // and first-derivative weights.
@@ -705,12 +722,13 @@ void ProjectionSolver::boundary_momentum_terms(const std::array<VecX, 3>& v, std
   // (only the velocity-boundary rows are written: a buffer of the right size keeps its zeros)
   for (int a = 0; a < dim; ++a)
     if (out[static_cast<std::size_t>(a)].size() != n) out[static_cast<std::size_t>(a)] = VecX::Zero(n);
+  const std::array<const VecX*, 3> vf{&v[0], &v[1], &v[2]};
   parallel_rows(dirichlet_, [&](Index i) {
+    double D[3][3];
+    row_derivatives(st, ops, i, dim, vf, dim, D);
     for (int a = 0; a < dim; ++a) {
       double s = 0.0;
-      for (int c = 0; c < dim; ++c)
-        s -= (v[static_cast<std::size_t>(c)][i] - ug_[static_cast<std::size_t>(c)][i]) *
-             st.apply(i, ops[static_cast<std::size_t>(c)], v[static_cast<std::size_t>(a)]);
+      for (int c = 0; c < dim; ++c) s -= (v[static_cast<std::size_t>(c)][i] - ug_[static_cast<std::size_t>(c)][i]) * D[c][a];
       out[static_cast<std::size_t>(a)][i] = s;
     }
   });
@@ -722,27 +740,33 @@ void ProjectionSolver::boundary_momentum_terms(const std::array<VecX, 3>& v, std
   } else if (params_.pressure_bc_viscous == "rotational") {
     // ν∇²u = −ν ∇×(∇×u) for ∇·u = 0 (Karniadakis, Israeli & Orszag 1991): the vorticity on
     // the rows the boundary rows' stencils read, then its curl on the boundary rows.
-    auto d = [&](Index i, int c, const VecX& f) { return st.apply(i, ops[static_cast<std::size_t>(c)], f); };
+    // (D[c][a] = ∂_c f_a at the row, row_derivatives)
     std::array<VecX, 3>& w = bc_vorticity_;  // written and read on dirichlet_support_ only
-    for (int k = 0; k < (dim == 2 ? 1 : 3); ++k)
+    const int nw = dim == 2 ? 1 : 3;
+    for (int k = 0; k < nw; ++k)
       if (w[static_cast<std::size_t>(k)].size() != n) w[static_cast<std::size_t>(k)] = VecX::Zero(n);
     parallel_rows(dirichlet_support_, [&](Index i) {
+      double D[3][3];
+      row_derivatives(st, ops, i, dim, vf, dim, D);
       if (dim == 2) {
-        w[0][i] = d(i, 0, v[1]) - d(i, 1, v[0]);
+        w[0][i] = D[0][1] - D[1][0];
       } else {
-        w[0][i] = d(i, 1, v[2]) - d(i, 2, v[1]);
-        w[1][i] = d(i, 2, v[0]) - d(i, 0, v[2]);
-        w[2][i] = d(i, 0, v[1]) - d(i, 1, v[0]);
+        w[0][i] = D[1][2] - D[2][1];
+        w[1][i] = D[2][0] - D[0][2];
+        w[2][i] = D[0][1] - D[1][0];
       }
     });
+    const std::array<const VecX*, 3> wf{&w[0], &w[1], &w[2]};
     parallel_rows(dirichlet_, [&](Index i) {
+      double W[3][3];
+      row_derivatives(st, ops, i, dim, wf, nw, W);
       if (dim == 2) {
-        out[0][i] -= nu * d(i, 1, w[0]);
-        out[1][i] += nu * d(i, 0, w[0]);
+        out[0][i] -= nu * W[1][0];
+        out[1][i] += nu * W[0][0];
       } else {
-        out[0][i] -= nu * (d(i, 1, w[2]) - d(i, 2, w[1]));
-        out[1][i] -= nu * (d(i, 2, w[0]) - d(i, 0, w[2]));
-        out[2][i] -= nu * (d(i, 0, w[1]) - d(i, 1, w[0]));
+        out[0][i] -= nu * (W[1][2] - W[2][1]);
+        out[1][i] -= nu * (W[2][0] - W[0][2]);
+        out[2][i] -= nu * (W[0][1] - W[1][0]);
       }
     });
   }

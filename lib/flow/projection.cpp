@@ -50,39 +50,52 @@ std::vector<Index> stencil_support(const gfd::StencilSet& s, const std::vector<I
   return out;
 }
 
-// One term of derivative_sums' sums at a row: column col, entry j of the row's pattern.
-template <int NOps, int NF, bool Diagonal, class Value>
-inline void derivative_term(const double* const* w, Index j, Index col, const Value& value, double (&d)[NOps][NF]) {
+// Inner loops of the SIMD row loops below, unrolled so that the loop over rows has one basic
+// block (GCC vectorises no loop whose body holds loops).
+#if defined(__GNUC__)
+#define FLAPFSI_UNROLL _Pragma("GCC unroll 32")
+#else
+#define FLAPFSI_UNROLL
+#endif
+
+// One term of derivative_sums' sums at a row: column col, entry j of the row's pattern (w[c][j]:
+// operator c's weights, pointers into the stencils or a run's copy).
+template <int NOps, int NF, bool Diagonal, class W, class Value>
+inline void derivative_term(const W& w, Index j, Index col, const Value& value, double (&d)[NOps][NF]) {
   if constexpr (Diagonal) {
+    FLAPFSI_UNROLL
     for (int c = 0; c < NOps; ++c) d[c][c] += w[c][j] * value(c, col);
   } else {
     double v[NF];
+    FLAPFSI_UNROLL
     for (int a = 0; a < NF; ++a) v[a] = value(a, col);
-    for (int c = 0; c < NOps; ++c)
+    FLAPFSI_UNROLL
+    for (int c = 0; c < NOps; ++c) {
+      FLAPFSI_UNROLL
       for (int a = 0; a < NF; ++a) d[c][a] += w[c][j] * v[a];
+    }
   }
 }
 
 // The rows [begin, end) of a run with an M-point pattern (cols: its first row's columns, w its
-// weights): with M known at compile time the loop over the rows runs in SIMD lanes, each row's
-// sums still formed term by term in the stencil's order (so the same values bitwise; the
-// lattice's rows are such runs, 98 % of the sphere's; row by row with a run-time M these sums
-// were 13 % of a developed flow step at 2·10⁶ nodes).
+// weights): with M known at compile time and the inner loops unrolled, the loop over the rows
+// runs in SIMD lanes, each row's sums still formed term by term in the stencil's order (so the
+// same values bitwise; the lattice's rows are such runs, 98 % of the sphere's; row by row with a
+// run-time M these sums were 13 % of a developed flow step at 2·10⁶ nodes). fn must not branch
+// on run-time values (it is part of the vectorised loop body).
 template <int M, int NOps, int NF, bool Diagonal, class Value, class Fn>
 void derivative_run(Index begin, Index end, const Index* cols, const double* const* w, const Value& value,
                     const Fn& fn) {
   Index o[M];
   double c[NOps][M];
-  const double* wc[NOps];
   for (int j = 0; j < M; ++j) o[j] = cols[j] - begin;
-  for (int q = 0; q < NOps; ++q) {
+  for (int q = 0; q < NOps; ++q)
     for (int j = 0; j < M; ++j) c[q][j] = w[q][j];
-    wc[q] = c[q];
-  }
 #pragma omp simd
   for (Index r = begin; r < end; ++r) {
     double d[NOps][NF] = {};
-    for (int j = 0; j < M; ++j) derivative_term<NOps, NF, Diagonal>(wc, j, r + o[j], value, d);
+    FLAPFSI_UNROLL
+    for (int j = 0; j < M; ++j) derivative_term<NOps, NF, Diagonal>(c, j, r + o[j], value, d);
     fn(r, d);
   }
 }
@@ -865,22 +878,33 @@ StepReport ProjectionSolver::step() {
     // and the Laplacians (StencilSet::apply's) of every component, the same values bitwise.
     for (int a = 0; a < dim; ++a) base[static_cast<std::size_t>(a)].resize(n);
     const double half_dt = 0.5 * dt;
-    const std::array<VecX, 3>& un = state_.u;
-    auto value = [&](int a, Index col) { return un[static_cast<std::size_t>(a)][col]; };
-    auto form = [&](Index r, const auto& d) {
-      constexpr int D = static_cast<int>(std::extent_v<std::remove_reference_t<decltype(d)>>) - 1;  // d[D]: the Laplacians
-      for (int a = 0; a < D; ++a) {
-        const auto sa = static_cast<std::size_t>(a);
-        double c = 0.0;
-        for (int q = 0; q < D; ++q)
-          c -= (un[static_cast<std::size_t>(q)][r] - ug_[static_cast<std::size_t>(q)][r]) * d[q][a];
-        double b = un[sa][r] + half_dt * (c + nu * d[D][a]);
-        if (incremental) b -= dt * gpn[sa][r];
-        base[sa][r] = b;
-      }
+    // (raw pointers and the form flag at compile time: form is part of a vectorised loop)
+    const double* un[3] = {state_.u[0].data(), state_.u[1].data(), state_.u[2].data()};
+    const double* ug[3] = {ug_[0].data(), ug_[1].data(), ug_[2].data()};
+    const double* gq[3] = {gpn[0].data(), gpn[1].data(), gpn[2].data()};
+    double* bo[3] = {base[0].data(), base[1].data(), base[2].data()};
+    auto value = [&](int a, Index col) { return un[a][col]; };
+    auto form = [&](auto incremental_form) {
+      return [&, incremental_form](Index r, const auto& d) {
+        constexpr int D = static_cast<int>(std::extent_v<std::remove_reference_t<decltype(d)>>) - 1;  // d[D]: the Laplacians
+        FLAPFSI_UNROLL
+        for (int a = 0; a < D; ++a) {
+          double c = 0.0;
+          FLAPFSI_UNROLL
+          for (int q = 0; q < D; ++q) c -= (un[q][r] - ug[q][r]) * d[q][a];
+          double b = un[a][r] + half_dt * (c + nu * d[D][a]);
+          if constexpr (decltype(incremental_form)::value) b -= dt * gq[a][r];
+          bo[a][r] = b;
+        }
+      };
     };
-    if (dim == 3) derivative_sums<3, 3, false, true>(grid_.stencils, value, form);
-    else derivative_sums<2, 2, false, true>(grid_.stencils, value, form);
+    if (dim == 3) {
+      if (incremental) derivative_sums<3, 3, false, true>(grid_.stencils, value, form(std::true_type{}));
+      else derivative_sums<3, 3, false, true>(grid_.stencils, value, form(std::false_type{}));
+    } else {
+      if (incremental) derivative_sums<2, 2, false, true>(grid_.stencils, value, form(std::true_type{}));
+      else derivative_sums<2, 2, false, true>(grid_.stencils, value, form(std::false_type{}));
+    }
   }
   // Biharmonic filter on the GFD fluid nodes (FlowParams::gfd_filter), a term of the momentum
   // equation taken Crank–Nicolson like the rest: half at uⁿ here, half at the iterate below.
@@ -1103,20 +1127,34 @@ StepReport ProjectionSolver::step() {
       // (the fixed point is the same), L φ^k = StencilSet::apply's Laplacian, the same values
       // bitwise. Written on every row; the boundary rows are overwritten below.
       const double k_div = tau > 0.0 ? 0.5 / tau - 1.0 / dt : 0.0;
-      auto source_value = [&](int c, Index col) { return c < dim ? source[static_cast<std::size_t>(c)][col] : phi[col]; };
-      auto to_rhs = [&](Index r, const auto& d) {
-        constexpr int D = static_cast<int>(std::extent_v<std::remove_reference_t<decltype(d)>>);  // compensate: D = dim + 1
-        double s = 0.0;
-        for (int c = 0; c < dim; ++c) s += d[c][c];
-        if (tau > 0.0) s += k_div * div_n[r];
-        rhs[static_cast<std::size_t>(r)] = compensate ? (s + beta * d[D - 1][D - 1]) / (1.0 + beta) : s;
+      // (fields by raw pointers, φ after the source's dim components; the flags at compile
+      // time: to_rhs is part of a vectorised loop)
+      const double* sf[4] = {source[0].data(), source[1].data(), dim == 3 ? source[2].data() : phi.data(), phi.data()};
+      const double* dn = tau > 0.0 ? div_n.data() : nullptr;
+      double* rh = rhs.data();
+      auto source_value = [&](int c, Index col) { return sf[c][col]; };
+      auto to_rhs = [&](auto relaxed, auto with_lphi) {
+        return [&, relaxed, with_lphi](Index r, const auto& d) {
+          constexpr bool lphi = decltype(with_lphi)::value;
+          constexpr int D = static_cast<int>(std::extent_v<std::remove_reference_t<decltype(d)>>) - (lphi ? 1 : 0);
+          double s = 0.0;
+          FLAPFSI_UNROLL
+          for (int c = 0; c < D; ++c) s += d[c][c];
+          if constexpr (decltype(relaxed)::value) s += k_div * dn[r];
+          if constexpr (lphi) rh[r] = (s + beta * d[D][D]) / (1.0 + beta);
+          else rh[r] = s;
+        };
       };
+      const std::true_type yes;
+      const std::false_type no;
       if (dim == 3) {
-        if (compensate) derivative_sums<3, 4, true, true>(grid_.stencils, source_value, to_rhs);
-        else derivative_sums<3, 3, true>(grid_.stencils, source_value, to_rhs);
+        if (compensate) derivative_sums<3, 4, true, true>(grid_.stencils, source_value, to_rhs(yes, yes));
+        else if (tau > 0.0) derivative_sums<3, 3, true>(grid_.stencils, source_value, to_rhs(yes, no));
+        else derivative_sums<3, 3, true>(grid_.stencils, source_value, to_rhs(no, no));
       } else {
-        if (compensate) derivative_sums<2, 3, true, true>(grid_.stencils, source_value, to_rhs);
-        else derivative_sums<2, 2, true>(grid_.stencils, source_value, to_rhs);
+        if (compensate) derivative_sums<2, 3, true, true>(grid_.stencils, source_value, to_rhs(yes, yes));
+        else if (tau > 0.0) derivative_sums<2, 2, true>(grid_.stencils, source_value, to_rhs(yes, no));
+        else derivative_sums<2, 2, true>(grid_.stencils, source_value, to_rhs(no, no));
       }
       // Momentum-equation Neumann data on velocity boundaries at t^{n+1/2}. The convective and
       // viscous terms are extrapolated from the last two steps (3/2 F^n − 1/2 F^{n−1}, second

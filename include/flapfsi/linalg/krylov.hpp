@@ -184,7 +184,6 @@ class KrylovSolver : public LinearSolver<Space> {
     M_->apply(r, z);
     if (project_ && !M_->is_identity()) project_zero_mean<Space>(z);
   }
-  /// r = b − A x.
   /// r = b − A x; returns ||r|| (the subtraction and the sum of squares in one pass: the same
   /// values as axpby then norm2).
   static double residual(const LinearOperator<Space>& A, const Vector<Space>& b,

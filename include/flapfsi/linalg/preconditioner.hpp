@@ -5,6 +5,7 @@
 #include "flapfsi/linalg/solver.hpp"
 
 #include <cmath>
+#include <string>
 
 namespace flapfsi::linalg {
 
@@ -29,7 +30,7 @@ class JacobiPreconditioner final : public Preconditioner<Space> {
     // (the last set-up's buffer when it fits: refilled, not allocated and zeroed again)
     Vector<Space> d = inv_diag_.extent(0) == static_cast<size_t>(n)
                           ? inv_diag_
-                          : Vector<Space>(Kokkos::view_alloc(Kokkos::WithoutInitializing, "flapfsi::linalg::jacobi_diag"),
+                          : Vector<Space>(Kokkos::view_alloc(Kokkos::WithoutInitializing, std::string("flapfsi::linalg::jacobi_diag")),
                                           static_cast<size_t>(n));
     built_for_ = 0;  // inv_diag_ may be overwritten below: stale until this set-up succeeds
     A.diagonal(d);

@@ -22,7 +22,7 @@ option(FLAPFSI_BUILD_APPS "Build the flapfsi command (apps/cli)" ON)
 option(FLAPFSI_WERROR "Treat compiler warnings in flapfsi's own code as errors" OFF)
 # -march=native: the vector instructions of the building machine's CPU (AVX-512 on the
 # development box: the developed sphere step 0.90x the time, docs/benchmarks.md), with
-# floating-point contraction off so that every kernel rounds as in the portable build. Public
+# floating-point contraction off so that flapfsi's loops round as in the portable build. Public
 # on flapfsi's targets: code that links them compiles with the same flags (Eigen's fixed-size
 # types keep one layout). The binaries then need a CPU with the same instruction sets. The
 # release preset turns it on; off by default for add_subdirectory and packaged builds.

@@ -124,29 +124,23 @@ void derivative_sums(const gfd::StencilSet& st, const Value& value, const Fn& fn
   for (Index k = 0; k < nspans; ++k) {
     const gfd::StencilSet::Span& sp = spans[static_cast<std::size_t>(k)];
     const double* w[NOps];
-    if (sp.shared) {  // a run's rows read its first row's pattern
+    const Index* cols = nullptr;
+    Index m = 0;
+    constexpr Index lattice_m = 2 * Dim + 1;  // the Cartesian rows' pattern
+    if (sp.shared && st.row_size(sp.begin) == lattice_m) {
       for (int c = 0; c < NOps; ++c) w[c] = st.weights(sp.begin, ops[static_cast<std::size_t>(c)]);
-      const Index* cols = st.neighbours(sp.begin);
-      const Index m = st.row_size(sp.begin);
-      constexpr Index lattice_m = 2 * Dim + 1;  // the Cartesian rows' pattern
-      if (m == lattice_m) {
-        derivative_run<lattice_m, NOps, NF, Diagonal>(sp.begin, sp.end, cols, w, value, fn);
-        continue;
-      }
-      for (Index r = sp.begin; r < sp.end; ++r) {
-        const Index shift = r - sp.begin;
-        double d[NOps][NF] = {};
-        for (Index j = 0; j < m; ++j) derivative_term<NOps, NF, Diagonal>(w, j, cols[j] + shift, value, d);
-        fn(r, d);
-      }
+      derivative_run<lattice_m, NOps, NF, Diagonal>(sp.begin, sp.end, st.neighbours(sp.begin), w, value, fn);
       continue;
     }
     for (Index r = sp.begin; r < sp.end; ++r) {
-      for (int c = 0; c < NOps; ++c) w[c] = st.weights(r, ops[static_cast<std::size_t>(c)]);
-      const Index* cols = st.neighbours(r);
-      const Index m = st.row_size(r);
+      if (!sp.shared || r == sp.begin) {  // a run's rows read its first row's pattern
+        for (int c = 0; c < NOps; ++c) w[c] = st.weights(r, ops[static_cast<std::size_t>(c)]);
+        cols = st.neighbours(r);
+        m = st.row_size(r);
+      }
+      const Index shift = sp.shared ? r - sp.begin : 0;
       double d[NOps][NF] = {};
-      for (Index j = 0; j < m; ++j) derivative_term<NOps, NF, Diagonal>(w, j, cols[j], value, d);
+      for (Index j = 0; j < m; ++j) derivative_term<NOps, NF, Diagonal>(w, j, cols[j] + shift, value, d);
       fn(r, d);
     }
   }
@@ -179,19 +173,21 @@ void gradient_sums(const gfd::StencilSet& st, int dim, const VecX& f, std::array
 
 // D[c][a] = Σ_j w_c(i, j) f_a(col_j), c < dim (the operators ops), a < nf, at row i: what
 // StencilSet::apply(i, ops[c], f_a) gives for each pair, with the row's pattern read once.
-inline void row_derivatives(const gfd::StencilSet& st, const std::vector<gfd::Operator>& ops, Index i, int dim,
-                            const std::array<const VecX*, 3>& f, int nf, double (&D)[3][3]) {
+// Σ_j w_op(i, j) f(col_j) at row i, summed as StencilSet::apply(i, op, f) sums it (the same
+// value), without its per-call checks.
+inline double row_sum(const gfd::StencilSet& st, Index i, gfd::Operator op, const VecX& f) {
+  const double* w = st.weights(i, op);
   const Index* cols = st.neighbours(i);
   const Index m = st.row_size(i);
-  for (int c = 0; c < dim; ++c) {
-    const double* w = st.weights(i, ops[static_cast<std::size_t>(c)]);
-    for (int a = 0; a < nf; ++a) {
-      const VecX& fa = *f[static_cast<std::size_t>(a)];
-      double s = 0.0;
-      for (Index j = 0; j < m; ++j) s += w[j] * fa[cols[j]];
-      D[c][a] = s;
-    }
-  }
+  double s = 0.0;
+  for (Index j = 0; j < m; ++j) s += w[j] * f[cols[j]];
+  return s;
+}
+
+inline void row_derivatives(const gfd::StencilSet& st, const std::vector<gfd::Operator>& ops, Index i, int dim,
+                            const std::array<const VecX*, 3>& f, int nf, double (&D)[3][3]) {
+  for (int c = 0; c < dim; ++c)
+    for (int a = 0; a < nf; ++a) D[c][a] = row_sum(st, i, ops[static_cast<std::size_t>(c)], *f[static_cast<std::size_t>(a)]);
 }
 
 // One fluid row of the Picard momentum matrix (ProjectionSolver::solve_momentum), entry j of m:
@@ -919,14 +915,7 @@ StepReport ProjectionSolver::step() {
   std::array<VecX, 3> l1;
   if (filtering)
     for (int a = 0; a < dim; ++a) l1[static_cast<std::size_t>(a)] = VecX(n);
-  auto lap_sum = [&](Index i, const VecX& f) {
-    const double* w = grid_.stencils.weights(i, lap);
-    const Index* nb = grid_.stencils.neighbours(i);
-    const Index m = grid_.stencils.row_size(i);
-    double s = 0.0;
-    for (Index j = 0; j < m; ++j) s += w[j] * f[nb[j]];
-    return s;
-  };
+  auto lap_sum = [&](Index i, const VecX& f) { return row_sum(grid_.stencils, i, lap, f); };
   // out[a] −= weight α h⁴ ∇²∇² f[a] on the GFD rows, a < dim
   auto subtract_filter = [&](const std::array<const VecX*, 3>& f, double weight, const std::array<VecX*, 3>& out) {
     parallel_rows(filter_support_, [&](Index i) {
@@ -948,14 +937,15 @@ StepReport ProjectionSolver::step() {
   const double c0 = order == 0 ? 1.0 : order == 1 ? 2.0 : 3.0;
   const double c1 = order == 0 ? 0.0 : order == 1 ? -1.0 : -3.0;
   const double c2 = order == 2 ? 1.0 : 0.0;
+  auto extrapolated = [&](const VecX& f0, const VecX& f1, const VecX& f2, Index i) {
+    double v = c0 * f0[i];
+    if (c1 != 0.0) v += c1 * f1[i];
+    if (c2 != 0.0) v += c2 * f2[i];
+    return v;
+  };
   auto extrapolate = [&](const VecX& f0, const VecX& f1, const VecX& f2) {
     VecX out(n);
-    parallel_rows(n, [&](Index i) {
-      double v = c0 * f0[i];
-      if (c1 != 0.0) v += c1 * f1[i];
-      if (c2 != 0.0) v += c2 * f2[i];
-      out[i] = v;
-    });
+    parallel_rows(n, [&](Index i) { out[i] = extrapolated(f0, f1, f2, i); });
     return out;
   };
   std::array<VecX, 3> u;
@@ -969,12 +959,7 @@ StepReport ProjectionSolver::step() {
   // q^{n+1/2} − q^{n−1/2}.
   VecX phi(n);
   parallel_rows(n, [&](Index i) {
-    double v = state_.p_half[i];
-    if (order > 0) {  // extrapolate's sums
-      v = c0 * state_.p_half[i];
-      if (c1 != 0.0) v += c1 * previous_.p_half[i];
-      if (c2 != 0.0) v += c2 * previous2_.p_half[i];
-    }
+    double v = order == 0 ? state_.p_half[i] : extrapolated(state_.p_half, previous_.p_half, previous2_.p_half, i);
     if (incremental) v -= state_.p_half[i];
     phi[i] = v;
   });

@@ -55,6 +55,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace flapfsi::linalg {
@@ -190,8 +191,8 @@ void vertex_rbgs_half_sweep(const VertexCoeffs& c, const Vector<Space>& b, const
 
 /// One red-black Gauss–Seidel sweep of A_L x = b: the half sweep of colour `first`, then that of
 /// 1 − first; bitwise what the two half sweeps give. from_zero: as on a zeroed x, whatever x
-/// holds (every node is written: the V-cycle's first sweep needs no zero fill). On host spaces by planes (k = const in 3-D,
-/// lines in 2-D), in one pass: each thread takes a block of planes and updates plane p's first
+/// holds (every node is written: the V-cycle's first sweep needs no zero fill). On host spaces
+/// by planes (k = const in 3-D, lines in 2-D), in one pass: each thread takes a block of planes and updates plane p's first
 /// colour, then plane p − 1's second (which reads only first-colour nodes of planes p − 2..p, all
 /// updated by then; plane p + 1's first colour still reads plane p's old second colour); the
 /// second colour of each block's first and last plane, which read the neighbouring block's
@@ -283,25 +284,22 @@ void vertex_restrict(const VertexCoeffs& f, const VertexCoeffs& cc, const Vector
         const int J = cline % cc.ny, K = cline / cc.ny;
         const double w[3] = {0.25, 0.5, 0.25};
         const int kr = f.nz > 1 ? 1 : 0;
-        auto mirrored = [&](int I) {
-          const int id = I + cc.nx * cline;
-          if (detail::vertex_fixed(cc, I, J, K)) {
-            bc(id) = 0.0;
-            return;
-          }
+        // Σ over the 3 (x 3) x 3 fine neighbours (a, b, c) of fine_index(a, b, c), in one order
+        auto weighted = [&](const auto& fine_index) {
           double s = 0.0;
           for (int c = -kr; c <= kr; ++c) {
-            const int k = detail::vertex_mirror(2 * K + c, f.nz);
             const double wz = kr ? w[c + 1] : 1.0;
-            for (int b = -1; b <= 1; ++b) {
-              const int j = detail::vertex_mirror(2 * J + b, f.ny);
-              for (int a = -1; a <= 1; ++a) {
-                const int i = detail::vertex_mirror(2 * I + a, f.nx);
-                s += wz * w[b + 1] * w[a + 1] * r(i + f.nx * (j + f.ny * k));
-              }
-            }
+            for (int b = -1; b <= 1; ++b)
+              for (int a = -1; a <= 1; ++a) s += wz * w[b + 1] * w[a + 1] * r(fine_index(a, b, c));
           }
-          bc(id) = s;
+          return s;
+        };
+        auto mirrored = [&](int I) {
+          const int id = I + cc.nx * cline;
+          bc(id) = detail::vertex_fixed(cc, I, J, K) ? 0.0 : weighted([&](int a, int b, int c) {
+            return detail::vertex_mirror(2 * I + a, f.nx) +
+                   f.nx * (detail::vertex_mirror(2 * J + b, f.ny) + f.ny * detail::vertex_mirror(2 * K + c, f.nz));
+          });
         };
         if (!detail::vertex_interior_line(cc, J, K)) {
           for (int I = 0; I < cc.nx; ++I) mirrored(I);
@@ -311,13 +309,7 @@ void vertex_restrict(const VertexCoeffs& f, const VertexCoeffs& cc, const Vector
         const int sy = f.nx, sz = f.nx * f.ny;
         for (int I = 1; I < cc.nx - 1; ++I) {
           const int centre = 2 * I + f.nx * (2 * J + f.ny * 2 * K);
-          double s = 0.0;
-          for (int c = -kr; c <= kr; ++c) {
-            const double wz = kr ? w[c + 1] : 1.0;
-            for (int b = -1; b <= 1; ++b)
-              for (int a = -1; a <= 1; ++a) s += wz * w[b + 1] * w[a + 1] * r(centre + a + sy * b + sz * c);
-          }
-          bc(I + cc.nx * cline) = s;
+          bc(I + cc.nx * cline) = weighted([&](int a, int b, int c) { return centre + a + sy * b + sz * c; });
         }
         mirrored(cc.nx - 1);
       });
@@ -397,24 +389,18 @@ void hybrid_lattice_apply(const VertexCoeffs& c, double scale,
         }
         row(0);
         const int base = c.nx * line;
-        if (three_d) {
+        auto interior = [&](auto three) {  // (the dimension at compile time: no branch in the loop)
           for (int i = 1; i < c.nx - 1; ++i) {
             const int id = base + i;
             double s = x(id - 1) + x(id + 1) + x(id - sy) + x(id + sy);
-            s += x(id - sz) + x(id + sz);  // (as row(): the z pair summed first)
+            if constexpr (decltype(three)::value) s += x(id - sz) + x(id + sz);  // (as row(): the z pair summed first)
             const double st = w * s + wc * x(id);
             const std::uint8_t kd = kind(id);
             y(id) = kd == 0 ? st : (kd == 2 ? x(id) : 0.0);
           }
-        } else {
-          for (int i = 1; i < c.nx - 1; ++i) {
-            const int id = base + i;
-            const double s = x(id - 1) + x(id + 1) + x(id - sy) + x(id + sy);
-            const double st = w * s + wc * x(id);
-            const std::uint8_t kd = kind(id);
-            y(id) = kd == 0 ? st : (kd == 2 ? x(id) : 0.0);
-          }
-        }
+        };
+        if (three_d) interior(std::true_type{});
+        else interior(std::false_type{});
         row(c.nx - 1);
       });
 }

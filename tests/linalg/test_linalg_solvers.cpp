@@ -8,6 +8,7 @@
 
 #include <fmt/ranges.h>
 
+#include <limits>
 #include <memory>
 #include <string>
 
@@ -446,6 +447,63 @@ TEST_CASE("SparseLu: one factorisation solves A x = b and A^T x = b, singular ma
   CHECK(lu.memory_bytes() > static_cast<std::size_t>(A.nnz()) * sizeof(double));
   const HostCsr N = assemble_stencil(StencilGrid::cube(6, 2, Boundary::neumann));
   CHECK_THROWS_AS(SparseLu(N), flapfsi::NumericalError);
+}
+
+TEST_CASE("SupernodalLu: the SparseLu factors in dense supernode blocks solve A x = b as UMFPACK does") {
+  using namespace flapfsi::linalg;
+  // Three matrices: the 2-D convection–diffusion operator; the same with its columns scaled
+  // over twelve decades (the rows of the Aᵀ that UMFPACK factors, so its row scaling R must be
+  // applied); and a matrix UMFPACK has to pivot
+  // on (zero diagonal entries, so P ≠ Q), with denser rows (a 2-D 13-point pattern).
+  const HostCsr A1 = convection_diffusion(24, 3.0, -2.0);
+  HostCsr A2 = A1;
+  for (Index i = 0; i < A2.rows; ++i)
+    for (int k = A2.rowptr[static_cast<std::size_t>(i)]; k < A2.rowptr[static_cast<std::size_t>(i) + 1]; ++k)
+      A2.values[static_cast<std::size_t>(k)] *= std::pow(10.0, static_cast<double>(A2.colind[static_cast<std::size_t>(k)] % 13) - 6.0);
+  std::vector<Triplet> t;
+  const int m = 20;
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < m; ++j)
+      for (int di = -2; di <= 2; ++di)
+        for (int dj = -2; dj <= 2; ++dj) {
+          if (std::abs(di) + std::abs(dj) > 2 || i + di < 0 || i + di >= m || j + dj < 0 || j + dj >= m) continue;
+          const bool centre = di == 0 && dj == 0;
+          const double v = centre ? ((i + j) % 7 == 0 ? 0.0 : 4.0) : std::sin(1.0 + 3.0 * i + 7.0 * j + 11.0 * di + 5.0 * dj);
+          t.push_back({i * m + j, (i + di) * m + j + dj, v});
+        }
+  const HostCsr A3 = csr_from_triplets(m * m, m * m, t);
+  for (const HostCsr* A : {&A1, static_cast<const HostCsr*>(&A2), &A3}) {
+    const SparseLu lu(*A);
+    const SupernodalLu sn(lu);
+    INFO(A->rows << " rows: " << sn.supernodes_u() << " + " << sn.supernodes_l() << " supernodes, "
+                 << 100.0 * sn.zero_fraction() << " % explicit zeros");
+    CHECK(sn.rows() == A->rows);
+    CHECK(sn.supernodes_u() < static_cast<std::size_t>(A->rows));  // the runs do form
+    CHECK(sn.zero_fraction() <= 0.25);
+    const std::vector<double> b = make_rhs(A->rows, 0.3);
+    const std::vector<double> x = sn.solve(b);
+    CHECK(rel_diff(x, lu.solve(b, /*refine=*/false)) < 1e-11);
+    CHECK(rel_diff(A->multiply(x), b) < 1e-11);
+    // The same factors solved on two threads wherever a split exists (every size allowed).
+    const SupernodalLu sn2(lu, 0);
+    INFO("share on two threads " << sn2.parallel_fraction());
+    CHECK(rel_diff(sn2.solve(b), x) < 1e-13);
+  }
+  // A nested-dissection-friendly problem (a 2-D grid of 6400 unknowns): the two-thread split
+  // exists and takes most of the work, with the same answer.
+  {
+    const HostCsr A = convection_diffusion(80, 1.0, 0.5);
+    const SparseLu lu(A);
+    const SupernodalLu one(lu, std::numeric_limits<std::size_t>::max()), two(lu, 0);
+    INFO("share on two threads " << two.parallel_fraction());
+    CHECK(one.parallel_fraction() == 0.0);
+    CHECK(two.parallel_fraction() > 0.5);
+    const std::vector<double> b = make_rhs(A.rows, 0.7);
+    const std::vector<double> x = one.solve(b);
+    CHECK(rel_diff(A.multiply(x), b) < 1e-11);
+    CHECK(rel_diff(two.solve(b), x) < 1e-13);
+  }
+  CHECK_THROWS_AS(SupernodalLu(SparseLu(A1)).solve(std::vector<double>(3, 1.0)), flapfsi::DimensionError);
 }
 
 TEST_CASE("IncompleteLu: exact with room for every fill-in, an approximate inverse with little, bad input refused") {

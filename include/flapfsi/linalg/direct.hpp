@@ -53,12 +53,74 @@ class SparseLu {
   /// Bytes held by the factors (UMFPACK's own count) and the copy of A.
   std::size_t memory_bytes() const { return memory_bytes_; }
 
+  /// The factors as UMFPACK defines them, P R Aᵀ Q = L U with R = diag(row_scale) (UMFPACK
+  /// factors the CSC matrix whose arrays are A's CSR arrays, i.e. Aᵀ). L (unit lower) by
+  /// columns and U (upper) by rows, each pivot's entries sorted with the diagonal first.
+  struct Factors {
+    Index n = 0;
+    std::vector<int> l_colptr, l_rowind;  ///< L by columns (rows >= the column)
+    std::vector<double> l_values;
+    std::vector<int> u_rowptr, u_colind;  ///< U by rows (columns >= the row)
+    std::vector<double> u_values;
+    std::vector<int> row_perm, col_perm;  ///< P[k], Q[k]: the k-th pivot row and column of Aᵀ
+    std::vector<double> row_scale;        ///< multiplies row i of Aᵀ
+  };
+  Factors factors() const;
+
  private:
   std::vector<double> solve_system(int sys, const std::vector<double>& b, bool refine) const;
   HostCsr A_;
   void* numeric_ = nullptr;
   double rcond_ = 0.0;
   std::size_t memory_bytes_ = 0;
+};
+
+/// The factors of a SparseLu copied into dense supernode blocks, for fast repeated solves
+/// with A (host). A supernode is a run of pivots whose rows of U (or columns of L) share one
+/// pattern beyond the run; its entries are stored as one dense row-major block, so a solve
+/// streams the factors with unit stride instead of following UMFPACK's compressed fronts.
+/// Runs whose patterns differ by a few entries are merged with explicit zeros (at most a
+/// quarter of a block). The solve takes the same products in a different order from
+/// UMFPACK's, so it agrees with SparseLu::solve to rounding, not bitwise.
+class SupernodalLu {
+ public:
+  /// `min_parallel_entries`: factors with fewer stored entries are solved on one thread (two
+  /// threads pay only well beyond the caches: the solve forks twice).
+  explicit SupernodalLu(const SparseLu& lu, std::size_t min_parallel_entries = std::size_t{1} << 20);
+  Index rows() const { return n_; }
+  /// x with A x = b (x and b may not alias).
+  void solve(const double* b, double* x) const;
+  std::vector<double> solve(const std::vector<double>& b) const;
+  std::size_t memory_bytes() const;
+  /// Supernodes of U and of L, and the fraction of stored entries that are explicit zeros.
+  std::size_t supernodes_u() const { return u_.start.size() - 1; }
+  std::size_t supernodes_l() const { return l_.start.size() - 1; }
+  double zero_fraction() const { return zero_fraction_; }
+  /// The share of the stored entries that the solve takes on two threads (0 when it runs on one).
+  double parallel_fraction() const;
+
+  /// One triangular factor by supernodes: pivots start[s] .. start[s+1]-1 share the indices
+  /// off[offptr[s] .. offptr[s+1]) beyond the run; block s (values from valptr[s]) holds
+  /// k rows of k + m entries (k pivots, m = off count): the run's own columns, then off.
+  struct Blocks {
+    std::vector<int> start, offptr, off;
+    std::vector<std::size_t> valptr;
+    std::vector<double> values;
+  };
+  /// Supernodes [0, mid) and [mid, sep) of one factor depend on each other in neither
+  /// direction (sep = 0: no such split).
+  struct Split {
+    std::size_t mid = 0, sep = 0;
+  };
+
+ private:
+  Index n_ = 0;
+  Blocks u_, l_;
+  std::vector<int> row_perm_, col_perm_;
+  std::vector<double> row_scale_;
+  Split u_split_, l_split_;
+  std::size_t max_off_ = 0;
+  double zero_fraction_ = 0.0;
 };
 
 template <class Space = DefaultSpace>

@@ -797,7 +797,7 @@ class HybridMultigrid {
     std::vector<int> unknown;               // block row -> unknown
     std::vector<int> rowptr, colind;        // full rows (all columns) of the block rows
     std::vector<double> values;
-    std::unique_ptr<SparseLu> lu;        // mg_block_factor "lu"
+    std::unique_ptr<SupernodalLu> lu;    // mg_block_factor "lu"
     std::unique_ptr<IncompleteLu> ilu;   // "ilut"
     std::size_t memory_bytes() const {
       return (lu ? lu->memory_bytes() : ilu->memory_bytes()) + 4 * (unknown.size() + rowptr.size() + colind.size()) +
@@ -813,7 +813,7 @@ class HybridMultigrid {
         for (int q = rowptr[b]; q < rowptr[b + 1]; ++q) s -= values[static_cast<std::size_t>(q)] * zh(colind[static_cast<std::size_t>(q)]);
         res[b] = s;
       }
-      const std::vector<double> d = lu ? lu->solve(res, /*refine=*/false) : ilu->solve(res);
+      const std::vector<double> d = lu ? lu->solve(res) : ilu->solve(res);
       for (std::size_t b = 0; b < unknown.size(); ++b) zh(unknown[b]) += d[b];
       Kokkos::deep_copy(z, zh);
     }
@@ -856,9 +856,11 @@ class HybridMultigrid {
       log::debug("hybrid multigrid: incomplete block solve of {} assembled rows ({} entries, ILUT <= {:.1f} MB)", nb,
                  t.size(), static_cast<double>(blk->ilu->memory_bytes()) / 1e6);
     } else {
-      blk->lu = std::make_unique<SparseLu>(B);
-      log::debug("hybrid multigrid: exact block solve of {} assembled rows ({} entries, LU {:.1f} MB)", nb, t.size(),
-                 static_cast<double>(blk->lu->memory_bytes()) / 1e6);
+      blk->lu = std::make_unique<SupernodalLu>(SparseLu(B));
+      log::debug("hybrid multigrid: exact block solve of {} assembled rows ({} entries, LU {:.1f} MB in {} + {} "
+                 "supernodes, {:.1f} % explicit zeros, {:.0f} % of it on two threads)",
+                 nb, t.size(), static_cast<double>(blk->lu->memory_bytes()) / 1e6, blk->lu->supernodes_u(),
+                 blk->lu->supernodes_l(), 100.0 * blk->lu->zero_fraction(), 100.0 * blk->lu->parallel_fraction());
     }
     block_ = std::move(blk);
   }

@@ -171,8 +171,6 @@ void gradient_sums(const gfd::StencilSet& st, int dim, const VecX& f, std::array
   else derivative_sums<2, 1, false>(st, value, store);
 }
 
-// D[c][a] = Σ_j w_c(i, j) f_a(col_j), c < dim (the operators ops), a < nf, at row i: what
-// StencilSet::apply(i, ops[c], f_a) gives for each pair, with the row's pattern read once.
 // Σ_j w_op(i, j) f(col_j) at row i, summed as StencilSet::apply(i, op, f) sums it (the same
 // value), without its per-call checks.
 inline double row_sum(const gfd::StencilSet& st, Index i, gfd::Operator op, const VecX& f) {
@@ -184,10 +182,39 @@ inline double row_sum(const gfd::StencilSet& st, Index i, gfd::Operator op, cons
   return s;
 }
 
+// D[c][a] = Σ_j w_c(i, j) f_a(col_j), c < dim (the operators ops), a < nf, at row i: what
+// StencilSet::apply(i, ops[c], f_a) gives for each pair. Each sum is formed term by term as
+// row_sum forms it (the same values); the row's pattern and weight pointers are fetched once
+// for all pairs, and each column's values once for all operators.
+template <int Dim, int NF>
+void row_derivatives(const gfd::StencilSet& st, const std::vector<gfd::Operator>& ops, Index i,
+                     const std::array<const VecX*, 3>& f, double (&D)[3][3]) {
+  const Index* cols = st.neighbours(i);
+  const Index m = st.row_size(i);
+  const double* w[Dim];
+  const double* fa[NF];
+  for (int c = 0; c < Dim; ++c) w[c] = st.weights(i, ops[static_cast<std::size_t>(c)]);
+  for (int a = 0; a < NF; ++a) fa[a] = f[static_cast<std::size_t>(a)]->data();
+  double s[Dim][NF] = {};
+  for (Index j = 0; j < m; ++j) {
+    const Index col = cols[j];
+    double v[NF];
+    for (int a = 0; a < NF; ++a) v[a] = fa[a][col];
+    for (int c = 0; c < Dim; ++c)
+      for (int a = 0; a < NF; ++a) s[c][a] += w[c][j] * v[a];
+  }
+  for (int c = 0; c < Dim; ++c)
+    for (int a = 0; a < NF; ++a) D[c][a] = s[c][a];
+}
 inline void row_derivatives(const gfd::StencilSet& st, const std::vector<gfd::Operator>& ops, Index i, int dim,
                             const std::array<const VecX*, 3>& f, int nf, double (&D)[3][3]) {
-  for (int c = 0; c < dim; ++c)
-    for (int a = 0; a < nf; ++a) D[c][a] = row_sum(st, i, ops[static_cast<std::size_t>(c)], *f[static_cast<std::size_t>(a)]);
+  if (dim == 3 && nf == 3) row_derivatives<3, 3>(st, ops, i, f, D);
+  else if (dim == 3 && nf == 1) row_derivatives<3, 1>(st, ops, i, f, D);
+  else if (dim == 2 && nf == 2) row_derivatives<2, 2>(st, ops, i, f, D);
+  else if (dim == 2 && nf == 1) row_derivatives<2, 1>(st, ops, i, f, D);
+  else
+    for (int c = 0; c < dim; ++c)
+      for (int a = 0; a < nf; ++a) D[c][a] = row_sum(st, i, ops[static_cast<std::size_t>(c)], *f[static_cast<std::size_t>(a)]);
 }
 
 // One fluid row of the Picard momentum matrix (ProjectionSolver::solve_momentum), entry j of m:

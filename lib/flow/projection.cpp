@@ -83,12 +83,13 @@ inline void derivative_term(const W& w, Index j, Index col, const Value& value, 
 // same values bitwise; the lattice's rows are such runs, 98 % of the sphere's; row by row with a
 // run-time M these sums were 13 % of a developed flow step at 2·10⁶ nodes). fn must not branch
 // on run-time values (it is part of the vectorised loop body).
+// cols: the pattern of row `origin` of the run (rows [begin, end) lie in it).
 template <int M, int NOps, int NF, bool Diagonal, class Value, class Fn>
-void derivative_run(Index begin, Index end, const Index* cols, const double* const* w, const Value& value,
-                    const Fn& fn) {
+void derivative_run(Index origin, Index begin, Index end, const Index* cols, const double* const* w,
+                    const Value& value, const Fn& fn) {
   Index o[M];
   double c[NOps][M];
-  for (int j = 0; j < M; ++j) o[j] = cols[j] - begin;
+  for (int j = 0; j < M; ++j) o[j] = cols[j] - origin;
   for (int q = 0; q < NOps; ++q)
     for (int j = 0; j < M; ++j) c[q][j] = w[q][j];
 #pragma omp simd
@@ -129,7 +130,7 @@ void derivative_sums(const gfd::StencilSet& st, const Value& value, const Fn& fn
     constexpr Index lattice_m = 2 * Dim + 1;  // the Cartesian rows' pattern
     if (sp.shared && st.row_size(sp.begin) == lattice_m) {
       for (int c = 0; c < NOps; ++c) w[c] = st.weights(sp.begin, ops[static_cast<std::size_t>(c)]);
-      derivative_run<lattice_m, NOps, NF, Diagonal>(sp.begin, sp.end, st.neighbours(sp.begin), w, value, fn);
+      derivative_run<lattice_m, NOps, NF, Diagonal>(sp.begin, sp.begin, sp.end, st.neighbours(sp.begin), w, value, fn);
       continue;
     }
     for (Index r = sp.begin; r < sp.end; ++r) {
@@ -206,15 +207,44 @@ void row_derivatives(const gfd::StencilSet& st, const std::vector<gfd::Operator>
   for (int c = 0; c < Dim; ++c)
     for (int a = 0; a < NF; ++a) D[c][a] = s[c][a];
 }
-inline void row_derivatives(const gfd::StencilSet& st, const std::vector<gfd::Operator>& ops, Index i, int dim,
-                            const std::array<const VecX*, 3>& f, int nf, double (&D)[3][3]) {
-  if (dim == 3 && nf == 3) row_derivatives<3, 3>(st, ops, i, f, D);
-  else if (dim == 3 && nf == 1) row_derivatives<3, 1>(st, ops, i, f, D);
-  else if (dim == 2 && nf == 2) row_derivatives<2, 2>(st, ops, i, f, D);
-  else if (dim == 2 && nf == 1) row_derivatives<2, 1>(st, ops, i, f, D);
-  else
-    for (int c = 0; c < dim; ++c)
-      for (int a = 0; a < nf; ++a) D[c][a] = row_sum(st, i, ops[static_cast<std::size_t>(c)], *f[static_cast<std::size_t>(a)]);
+
+// fn(r, D) for each r of `rows` (sorted ascending) with D[c][a] = ∂_c f_a at r (c < Dim, a < NF):
+// row_derivatives' values, with the stretches of consecutive rows inside one lattice run taken
+// in SIMD lanes by derivative_run (the far-field faces' rows and their neighbours are such
+// stretches).
+template <int Dim, int NF, class Fn>
+void derivative_sums_on(const gfd::StencilSet& st, const std::vector<Index>& rows, const std::array<const VecX*, 3>& f,
+                        const Fn& fn) {
+  const auto ops = gfd::node_operators(Dim);
+  const std::vector<gfd::StencilSet::Span>& spans = st.spans();
+  const double* fa[NF];
+  for (int a = 0; a < NF; ++a) fa[a] = f[static_cast<std::size_t>(a)]->data();
+  const auto value = [&](int a, Index col) { return fa[a][col]; };
+  constexpr Index lattice_m = 2 * Dim + 1;
+  constexpr Index chunk = 256;
+  const auto m = static_cast<Index>(rows.size());
+#pragma omp parallel for schedule(dynamic, 4) if (m > 8192)
+  for (Index k0 = 0; k0 < m; k0 += chunk) {
+    const Index k_end = std::min(m, k0 + chunk);
+    for (Index k = k0; k < k_end;) {
+      const Index r = rows[static_cast<std::size_t>(k)];
+      const auto it = std::upper_bound(spans.begin(), spans.end(), r,
+                                       [](Index x, const gfd::StencilSet::Span& sp) { return x < sp.begin; }) - 1;
+      if (it->shared && st.row_size(it->begin) == lattice_m) {
+        Index k2 = k + 1;
+        while (k2 < k_end && rows[static_cast<std::size_t>(k2)] == r + (k2 - k) && r + (k2 - k) < it->end) ++k2;
+        const double* w[Dim];
+        for (int c = 0; c < Dim; ++c) w[c] = st.weights(it->begin, ops[static_cast<std::size_t>(c)]);
+        derivative_run<lattice_m, Dim, NF, false>(it->begin, r, r + (k2 - k), st.neighbours(it->begin), w, value, fn);
+        k = k2;
+        continue;
+      }
+      double D[3][3];
+      row_derivatives<Dim, NF>(st, ops, r, f, D);
+      fn(r, D);
+      ++k;
+    }
+  }
 }
 
 // One fluid row of the Picard momentum matrix (ProjectionSolver::solve_momentum), entry j of m:
@@ -751,58 +781,68 @@ void ProjectionSolver::boundary_momentum_terms(const std::array<VecX, 3>& v, std
   // The same sums as convective() and the full-field stencil products, row by row on the rows
   // that need them (the pressure's Neumann data reads only the velocity-boundary rows).
   const int dim = grid_.dim;
+  if (dim == 3) boundary_momentum_terms<3>(v, out);
+  else boundary_momentum_terms<2>(v, out);
+}
+
+template <int Dim>
+void ProjectionSolver::boundary_momentum_terms(const std::array<VecX, 3>& v, std::array<VecX, 3>& out) const {
   const Index n = grid_.size();
-  const auto ops = gfd::node_operators(dim);
   const gfd::StencilSet& st = grid_.stencils;
   const double nu = 1.0 / params_.reynolds;
   // (only the velocity-boundary rows are written: a buffer of the right size keeps its zeros)
-  for (int a = 0; a < dim; ++a)
+  for (int a = 0; a < Dim; ++a)
     if (out[static_cast<std::size_t>(a)].size() != n) out[static_cast<std::size_t>(a)] = VecX::Zero(n);
   const std::array<const VecX*, 3> vf{&v[0], &v[1], &v[2]};
-  parallel_rows(dirichlet_, [&](Index i) {
-    double D[3][3];
-    row_derivatives(st, ops, i, dim, vf, dim, D);
-    for (int a = 0; a < dim; ++a) {
+  double* o[Dim];
+  const double* u[Dim];
+  const double* g[Dim];
+  for (int a = 0; a < Dim; ++a) {
+    o[a] = out[static_cast<std::size_t>(a)].data();
+    u[a] = v[static_cast<std::size_t>(a)].data();
+    g[a] = ug_[static_cast<std::size_t>(a)].data();
+  }
+  // (D[c][a] = ∂_c f_a at the row)
+  derivative_sums_on<Dim, Dim>(st, dirichlet_, vf, [&](Index i, const auto& D) {
+    for (int a = 0; a < Dim; ++a) {
       double s = 0.0;
-      for (int c = 0; c < dim; ++c) s -= (v[static_cast<std::size_t>(c)][i] - ug_[static_cast<std::size_t>(c)][i]) * D[c][a];
-      out[static_cast<std::size_t>(a)][i] = s;
+      for (int c = 0; c < Dim; ++c) s -= (u[c][i] - g[c][i]) * D[c][a];
+      o[a][i] = s;
     }
   });
   if (params_.pressure_bc_viscous == "laplacian") {
     parallel_rows(dirichlet_, [&](Index i) {
-      for (int a = 0; a < dim; ++a)
+      for (int a = 0; a < Dim; ++a)
         out[static_cast<std::size_t>(a)][i] += nu * st.apply(i, gfd::Operator::laplacian, v[static_cast<std::size_t>(a)]);
     });
   } else if (params_.pressure_bc_viscous == "rotational") {
     // ν∇²u = −ν ∇×(∇×u) for ∇·u = 0 (Karniadakis, Israeli & Orszag 1991): the vorticity on
     // the rows the boundary rows' stencils read, then its curl on the boundary rows.
-    // (D[c][a] = ∂_c f_a at the row, row_derivatives)
     std::array<VecX, 3>& w = bc_vorticity_;  // written and read on dirichlet_support_ only
-    const int nw = dim == 2 ? 1 : 3;
-    for (int k = 0; k < nw; ++k)
+    constexpr int nw = Dim == 2 ? 1 : 3;
+    double* wv[nw];
+    for (int k = 0; k < nw; ++k) {
       if (w[static_cast<std::size_t>(k)].size() != n) w[static_cast<std::size_t>(k)] = VecX::Zero(n);
-    parallel_rows(dirichlet_support_, [&](Index i) {
-      double D[3][3];
-      row_derivatives(st, ops, i, dim, vf, dim, D);
-      if (dim == 2) {
-        w[0][i] = D[0][1] - D[1][0];
+      wv[k] = w[static_cast<std::size_t>(k)].data();
+    }
+    derivative_sums_on<Dim, Dim>(st, dirichlet_support_, vf, [&](Index i, const auto& D) {
+      if constexpr (Dim == 2) {
+        wv[0][i] = D[0][1] - D[1][0];
       } else {
-        w[0][i] = D[1][2] - D[2][1];
-        w[1][i] = D[2][0] - D[0][2];
-        w[2][i] = D[0][1] - D[1][0];
+        wv[0][i] = D[1][2] - D[2][1];
+        wv[1][i] = D[2][0] - D[0][2];
+        wv[2][i] = D[0][1] - D[1][0];
       }
     });
     const std::array<const VecX*, 3> wf{&w[0], &w[1], &w[2]};
-    parallel_rows(dirichlet_, [&](Index i) {
-      double W[3][3];
-      row_derivatives(st, ops, i, dim, wf, nw, W);
-      if (dim == 2) {
-        out[0][i] -= nu * W[1][0];
-        out[1][i] += nu * W[0][0];
+    derivative_sums_on<Dim, nw>(st, dirichlet_, wf, [&](Index i, const auto& W) {
+      if constexpr (Dim == 2) {
+        o[0][i] -= nu * W[1][0];
+        o[1][i] += nu * W[0][0];
       } else {
-        out[0][i] -= nu * (W[1][2] - W[2][1]);
-        out[1][i] -= nu * (W[2][0] - W[0][2]);
-        out[2][i] -= nu * (W[0][1] - W[1][0]);
+        o[0][i] -= nu * (W[1][2] - W[2][1]);
+        o[1][i] -= nu * (W[2][0] - W[0][2]);
+        o[2][i] -= nu * (W[0][1] - W[1][0]);
       }
     });
   }

@@ -256,6 +256,8 @@ class ProjectionSolver {
   /// −((u − u^g)·∇)u + ν∇²u (FlowParams::pressure_bc_viscous) on the velocity-boundary rows
   /// only, the data of the pressure's Neumann rows; zero elsewhere.
   void boundary_momentum_terms(const std::array<VecX, 3>& u, std::array<VecX, 3>& out) const;
+  template <int Dim>
+  void boundary_momentum_terms(const std::array<VecX, 3>& u, std::array<VecX, 3>& out) const;
   /// atol: the residual 2-norm at which the solves may stop early (FlowParams::momentum_forcing).
   int solve_momentum(const std::array<VecX, 3>& ut, const std::array<VecX, 3>& base,
                      const std::array<VecX, 3>& gp, double t1, std::array<VecX, 3>& v, double atol);

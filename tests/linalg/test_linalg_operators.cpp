@@ -6,6 +6,8 @@
 #include "linalg_test_util.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <memory>
 
 using namespace linalg_test;
 using Space = flapfsi::linalg::DefaultSpace;
@@ -58,6 +60,36 @@ TEST_CASE("CSR from triplets sums duplicates and multiplies like the host refere
   CHECK(D.diagonal_positions().extent(0) == 0);
   D.diagonal(d);
   CHECK(to_host(d) == std::vector<double>{5.0, 7.0, 5.0});
+  // The inverse diagonal in one pass: the reciprocals of diagonal()'s values, the zero or
+  // non-finite ones counted (C's row 1 has none: one), for K interleaved components too.
+  CHECK(D.inverse_diagonal(d) == 0);
+  CHECK(to_host(d) == std::vector<double>{1.0 / 5.0, 1.0 / 7.0, 1.0 / 5.0});
+  CHECK(C.inverse_diagonal(d) == 1);
+  const auto A_shared = std::make_shared<const CsrMatrix<Space>>(3, t);
+  const InterleavedCsr<Space> I3(A_shared, 3);
+  Vector<Space> d9("d9", 9);
+  CHECK(I3.inverse_diagonal(d9) == 0);
+  CHECK(to_host(d9) == std::vector<double>{1 / 2.5, 1 / 2.5, 1 / 2.5, 1 / 3.0, 1 / 3.0, 1 / 3.0, 0.25, 0.25, 0.25});
+  // The default (diagonal(), then inverted) on a matrix-free operator.
+  const StencilOperator<Space> S(StencilGrid::cube(5, 2, Boundary::dirichlet));
+  Vector<Space> ds("ds", static_cast<size_t>(S.rows())), dinv("dinv", static_cast<size_t>(S.rows()));
+  S.diagonal(ds);
+  CHECK(S.inverse_diagonal(dinv) == 0);
+  const auto dsh = to_host(ds), dih = to_host(dinv);
+  for (std::size_t i = 0; i < dsh.size(); ++i) CHECK(dih[i] == 1.0 / dsh[i]);
+  // Jacobi names the last offending row; NaN and infinite diagonals are refused as zero ones.
+  JacobiPreconditioner<Space> jac;
+  CHECK_THROWS_WITH(jac.setup(C), Catch::Contains("row 1 has a zero or non-finite diagonal"));
+  HostCsr hn;
+  hn.rows = hn.cols = 3;
+  hn.rowptr = {0, 1, 2, 3};
+  hn.colind = {0, 1, 2};
+  hn.values = {std::nan(""), 1.0, HUGE_VAL};
+  CHECK_THROWS_WITH(jac.setup(CsrMatrix<Space>(hn)), Catch::Contains("row 2 has a zero or non-finite diagonal"));
+  jac.setup(D);
+  Vector<Space> z("z", 3);
+  jac.apply(to_view<Space>(std::vector<double>{5.0, 7.0, 10.0}), z);
+  CHECK(to_host(z) == std::vector<double>{5.0 / 5.0, 7.0 / 7.0, 10.0 / 5.0});
 }
 
 TEST_CASE("matrix-free stencil equals its assembled CSR for every boundary combination") {

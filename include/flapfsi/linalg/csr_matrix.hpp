@@ -58,6 +58,34 @@ void csr_diagonal_interleaved(const Kokkos::View<const int*, typename Space::mem
       });
 }
 
+/// d(K i + c) = 1 / A_ii for c < K in one pass (csr_diagonal_interleaved's value inverted);
+/// returns the count of zero or non-finite diagonal entries (each counted once per row).
+template <class Space>
+Index csr_inverse_diagonal_interleaved(const Kokkos::View<const int*, typename Space::memory_space>& rowptr,
+                                       const Kokkos::View<const int*, typename Space::memory_space>& colind,
+                                       const Kokkos::View<const double*, typename Space::memory_space>& values,
+                                       const Kokkos::View<const int*, typename Space::memory_space>& diag_pos,
+                                       Index rows, int components, const Vector<Space>& d) {
+  const bool scan = diag_pos.extent(0) == 0;
+  int bad = 0;
+  Kokkos::parallel_reduce(
+      "flapfsi::linalg::csr_inverse_diagonal_interleaved", Kokkos::RangePolicy<Space>(0, static_cast<int>(rows)),
+      KOKKOS_LAMBDA(const int i, int& count) {
+        double s = 0.0;
+        if (scan) {
+          for (int k = rowptr(i); k < rowptr(i + 1); ++k)
+            if (colind(k) == i) s += values(k);
+        } else if (diag_pos(i) >= 0) {
+          s += values(diag_pos(i));
+        }
+        count += detail::bad_diagonal(s);
+        const double inv = 1.0 / s;
+        for (int c = 0; c < components; ++c) d(components * i + c) = inv;
+      },
+      bad);
+  return bad;
+}
+
 template <class Space = DefaultSpace>
 class CsrMatrix final : public LinearOperator<Space> {
  public:
@@ -96,6 +124,9 @@ class CsrMatrix final : public LinearOperator<Space> {
   }
   void diagonal(const vector_type& d) const override {
     csr_diagonal_interleaved<Space>(rowptr_, colind_, values_, diag_pos_, host_.rows, 1, d);
+  }
+  Index inverse_diagonal(const vector_type& d) const override {
+    return csr_inverse_diagonal_interleaved<Space>(rowptr_, colind_, values_, diag_pos_, host_.rows, 1, d);
   }
   HostCsr to_host_csr() const override { return host_csr(); }
   std::string describe() const override {
@@ -182,6 +213,11 @@ class InterleavedCsr final : public LinearOperator<Space> {
   }
   void diagonal(const vector_type& d) const override {
     csr_diagonal_interleaved<Space>(A_->rowptr(), A_->colind(), A_->values(), A_->diagonal_positions(), A_->rows(), k_, d);
+  }
+  /// One division per row of A for its K components (Jacobi's set-up after each refill).
+  Index inverse_diagonal(const vector_type& d) const override {
+    return csr_inverse_diagonal_interleaved<Space>(A_->rowptr(), A_->colind(), A_->values(), A_->diagonal_positions(),
+                                                   A_->rows(), k_, d) * k_;
   }
   /// A ⊗ I_K assembled (direct solvers, tests).
   HostCsr to_host_csr() const override {

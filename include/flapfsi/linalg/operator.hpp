@@ -53,6 +53,10 @@ class LinearOperator {
   virtual void apply(const vector_type& x, const vector_type& y) const = 0;
   /// The main diagonal (for Jacobi). Writes every entry of d (Jacobi refills its last buffer).
   virtual void diagonal(const vector_type& d) const = 0;
+  /// d = 1 / diag(A) entry by entry; returns how many diagonal entries are zero or not finite
+  /// (their d is then meaningless). The default takes diagonal() and inverts it in a second
+  /// pass; an operator that reads its diagonal cheaply does both in one.
+  virtual Index inverse_diagonal(const vector_type& d) const;
   /// The operator as host CSR (direct solvers); assembled on demand.
   virtual HostCsr to_host_csr() const = 0;
   /// True when the operator's null space is exactly the constant vector
@@ -68,6 +72,27 @@ class LinearOperator {
 namespace detail {
 /// A process-wide unique, non-zero identifier (LinearOperator::values_id).
 std::uint64_t next_operator_id();
+/// 1 when v is zero or not finite (v − v is NaN for ±inf and NaN), else 0: branch-free, so the
+/// inverse-diagonal loops vectorise.
+KOKKOS_INLINE_FUNCTION int bad_diagonal(double v) { return static_cast<int>(v == 0.0) | static_cast<int>(!(v - v == 0.0)); }
+}  // namespace detail
+
+template <class Space>
+Index LinearOperator<Space>::inverse_diagonal(const vector_type& d) const {
+  diagonal(d);
+  int bad = 0;
+  Kokkos::parallel_reduce(
+      "flapfsi::linalg::invert_diagonal", Kokkos::RangePolicy<Space>(0, static_cast<int>(d.extent(0))),
+      KOKKOS_LAMBDA(const int i, int& count) {
+        const double v = d(i);
+        count += detail::bad_diagonal(v);
+        d(i) = 1.0 / v;
+      },
+      bad);
+  return bad;
+}
+
+namespace detail {
 }  // namespace detail
 
 }  // namespace flapfsi::linalg

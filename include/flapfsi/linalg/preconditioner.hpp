@@ -33,24 +33,21 @@ class JacobiPreconditioner final : public Preconditioner<Space> {
                           : Vector<Space>(Kokkos::view_alloc(Kokkos::WithoutInitializing, std::string("flapfsi::linalg::jacobi_diag")),
                                           static_cast<size_t>(n));
     built_for_ = 0;  // inv_diag_ may be overwritten below: stale until this set-up succeeds
-    A.diagonal(d);
-    int bad = -1;
-    Kokkos::parallel_reduce(
-        "flapfsi::linalg::jacobi_invert", Kokkos::RangePolicy<Space>(0, n),
-        KOKKOS_LAMBDA(const int i, int& last_bad) {
-          const double v = d(i);
-          if (v == 0.0 || !(v == v) || v - v != 0.0) {
-            if (i > last_bad) last_bad = i;
-            d(i) = 1.0;
-          } else {
-            d(i) = 1.0 / v;
-          }
-        },
-        Kokkos::Max<int>(bad));
-    FLAPFSI_CHECK(bad < 0, NumericalError,
-                  "Jacobi preconditioner: expected a non-zero finite diagonal, row {} has a zero "
-                  "or non-finite diagonal entry; use preconditioner \"none\" or fix the matrix",
-                  bad);
+    if (A.inverse_diagonal(d) > 0) {
+      // (the rare failure: find the last offending row for the message)
+      A.diagonal(d);
+      int bad = -1;
+      Kokkos::parallel_reduce(
+          "flapfsi::linalg::jacobi_bad_row", Kokkos::RangePolicy<Space>(0, n),
+          KOKKOS_LAMBDA(const int i, int& last_bad) {
+            if (detail::bad_diagonal(d(i)) && i > last_bad) last_bad = i;
+          },
+          Kokkos::Max<int>(bad));
+      FLAPFSI_THROW(NumericalError,
+                    "Jacobi preconditioner: expected a non-zero finite diagonal, row {} has a zero "
+                    "or non-finite diagonal entry; use preconditioner \"none\" or fix the matrix",
+                    bad);
+    }
     inv_diag_ = d;
     built_for_ = A.values_id();
   }

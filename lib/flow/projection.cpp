@@ -744,10 +744,12 @@ void ProjectionSolver::apply_velocity_boundary(std::array<VecX, 3>& u, double t)
         const Index m = grid_.stencils.row_size(i);
         const Index* nb = grid_.stencils.neighbours(i);
         const Vec3& nrm = grid_.normal[si];
+        const double* wc[3];
+        for (int c = 0; c < dim; ++c) wc[c] = grid_.stencils.weights(i, ops[static_cast<std::size_t>(c)]);
         for (int a = 0; a < dim; ++a) {
           double wii = 0.0, s = 0.0;
           for (int c = 0; c < dim; ++c) {
-            const double* w = grid_.stencils.weights(i, ops[static_cast<std::size_t>(c)]);
+            const double* w = wc[c];
             wii += nrm[c] * w[0];
             for (Index j = 1; j < m; ++j) s += nrm[c] * w[j] * u[static_cast<std::size_t>(a)][nb[j]];
           }

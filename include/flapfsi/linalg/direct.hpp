@@ -77,8 +77,8 @@ class SparseLu {
 
 /// The factors of a SparseLu copied into dense supernode blocks, for fast repeated solves
 /// with A (host). A supernode is a run of pivots whose rows of U (or columns of L) share one
-/// pattern beyond the run; its entries are stored as one dense row-major block, so a solve
-/// streams the factors with unit stride instead of following UMFPACK's compressed fronts.
+/// pattern beyond the run; its entries are stored as one dense block of packed rows, so a
+/// solve streams the factors with unit stride instead of following UMFPACK's compressed fronts.
 /// Runs whose patterns differ by a few entries are merged with explicit zeros (at most a
 /// quarter of a block). The solve takes the same products in a different order from
 /// UMFPACK's, so it agrees with SparseLu::solve to rounding, not bitwise.
@@ -100,8 +100,9 @@ class SupernodalLu {
   double parallel_fraction() const;
 
   /// One triangular factor by supernodes: pivots start[s] .. start[s+1]-1 share the indices
-  /// off[offptr[s] .. offptr[s+1]) beyond the run; block s (values from valptr[s]) holds
-  /// k rows of k + m entries (k pivots, m = off count): the run's own columns, then off.
+  /// off[offptr[s] .. offptr[s+1]) beyond the run; block s (values from valptr[s]) holds its
+  /// k pivots' rows packed, row r with k − r entries for the run's own indices from r on (the
+  /// diagonal first), then m for the off indices.
   struct Blocks {
     std::vector<int> start, offptr, off;
     std::vector<std::size_t> valptr;

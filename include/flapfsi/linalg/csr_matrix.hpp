@@ -34,19 +34,23 @@ void csr_multiply_interleaved(const Kokkos::View<const int*, typename Space::mem
       });
 }
 
-/// d(K i + c) = A_ii for c < K (K = 1: the main diagonal). diag_pos (empty: scan the rows):
-/// the position of each row's one diagonal entry, −1 where it has none (CsrMatrix keeps it;
-/// the scan read the whole pattern, 2 % of a developed flow step on the 2.16·10⁶-node sphere).
-template <class Space>
-void csr_diagonal_interleaved(const Kokkos::View<const int*, typename Space::memory_space>& rowptr,
-                              const Kokkos::View<const int*, typename Space::memory_space>& colind,
-                              const Kokkos::View<const double*, typename Space::memory_space>& values,
-                              const Kokkos::View<const int*, typename Space::memory_space>& diag_pos,
-                              Index rows, int components, const Vector<Space>& d) {
+/// d(K i + c) = A_ii for c < K (K = 1: the main diagonal); with Invert, 1 / A_ii in the same
+/// pass, and the count of rows whose diagonal is zero or not finite is returned (0 without).
+/// diag_pos (empty: scan the rows): the position of each row's one diagonal entry, −1 where it
+/// has none (CsrMatrix keeps it; the scan read the whole pattern, 2 % of a developed flow step
+/// on the 2.16·10⁶-node sphere).
+template <class Space, bool Invert = false>
+Index csr_diagonal_interleaved(const Kokkos::View<const int*, typename Space::memory_space>& rowptr,
+                               const Kokkos::View<const int*, typename Space::memory_space>& colind,
+                               const Kokkos::View<const double*, typename Space::memory_space>& values,
+                               const Kokkos::View<const int*, typename Space::memory_space>& diag_pos,
+                               Index rows, int components, const Vector<Space>& d) {
   const bool scan = diag_pos.extent(0) == 0;
-  Kokkos::parallel_for(
-      "flapfsi::linalg::csr_diagonal_interleaved", Kokkos::RangePolicy<Space>(0, static_cast<int>(rows)),
-      KOKKOS_LAMBDA(const int i) {
+  int bad = 0;
+  Kokkos::parallel_reduce(
+      Invert ? "flapfsi::linalg::csr_inverse_diagonal_interleaved" : "flapfsi::linalg::csr_diagonal_interleaved",
+      Kokkos::RangePolicy<Space>(0, static_cast<int>(rows)),
+      KOKKOS_LAMBDA(const int i, int& count) {
         double s = 0.0;
         if (scan) {
           for (int k = rowptr(i); k < rowptr(i + 1); ++k)
@@ -54,33 +58,11 @@ void csr_diagonal_interleaved(const Kokkos::View<const int*, typename Space::mem
         } else if (diag_pos(i) >= 0) {
           s += values(diag_pos(i));  // (0 + a, as the scan sums it)
         }
-        for (int c = 0; c < components; ++c) d(components * i + c) = s;
-      });
-}
-
-/// d(K i + c) = 1 / A_ii for c < K in one pass (csr_diagonal_interleaved's value inverted);
-/// returns the count of zero or non-finite diagonal entries (each counted once per row).
-template <class Space>
-Index csr_inverse_diagonal_interleaved(const Kokkos::View<const int*, typename Space::memory_space>& rowptr,
-                                       const Kokkos::View<const int*, typename Space::memory_space>& colind,
-                                       const Kokkos::View<const double*, typename Space::memory_space>& values,
-                                       const Kokkos::View<const int*, typename Space::memory_space>& diag_pos,
-                                       Index rows, int components, const Vector<Space>& d) {
-  const bool scan = diag_pos.extent(0) == 0;
-  int bad = 0;
-  Kokkos::parallel_reduce(
-      "flapfsi::linalg::csr_inverse_diagonal_interleaved", Kokkos::RangePolicy<Space>(0, static_cast<int>(rows)),
-      KOKKOS_LAMBDA(const int i, int& count) {
-        double s = 0.0;
-        if (scan) {
-          for (int k = rowptr(i); k < rowptr(i + 1); ++k)
-            if (colind(k) == i) s += values(k);
-        } else if (diag_pos(i) >= 0) {
-          s += values(diag_pos(i));
+        if constexpr (Invert) {
+          count += detail::bad_diagonal(s);
+          s = 1.0 / s;
         }
-        count += detail::bad_diagonal(s);
-        const double inv = 1.0 / s;
-        for (int c = 0; c < components; ++c) d(components * i + c) = inv;
+        for (int c = 0; c < components; ++c) d(components * i + c) = s;
       },
       bad);
   return bad;
@@ -126,7 +108,7 @@ class CsrMatrix final : public LinearOperator<Space> {
     csr_diagonal_interleaved<Space>(rowptr_, colind_, values_, diag_pos_, host_.rows, 1, d);
   }
   Index inverse_diagonal(const vector_type& d) const override {
-    return csr_inverse_diagonal_interleaved<Space>(rowptr_, colind_, values_, diag_pos_, host_.rows, 1, d);
+    return csr_diagonal_interleaved<Space, true>(rowptr_, colind_, values_, diag_pos_, host_.rows, 1, d);
   }
   HostCsr to_host_csr() const override { return host_csr(); }
   std::string describe() const override {
@@ -216,8 +198,8 @@ class InterleavedCsr final : public LinearOperator<Space> {
   }
   /// One division per row of A for its K components (Jacobi's set-up after each refill).
   Index inverse_diagonal(const vector_type& d) const override {
-    return csr_inverse_diagonal_interleaved<Space>(A_->rowptr(), A_->colind(), A_->values(), A_->diagonal_positions(),
-                                                   A_->rows(), k_, d) * k_;
+    return csr_diagonal_interleaved<Space, true>(A_->rowptr(), A_->colind(), A_->values(), A_->diagonal_positions(),
+                                                 A_->rows(), k_, d) * k_;
   }
   /// A ⊗ I_K assembled (direct solvers, tests).
   HostCsr to_host_csr() const override {

@@ -92,7 +92,4 @@ Index LinearOperator<Space>::inverse_diagonal(const vector_type& d) const {
   return bad;
 }
 
-namespace detail {
-}  // namespace detail
-
 }  // namespace flapfsi::linalg

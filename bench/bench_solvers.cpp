@@ -2,7 +2,8 @@
 // (matrix-free 7-point stencil, cell-centred, zero-mean right-hand side) at
 // 64³, 128³ and 256³ (default; other sizes as arguments) with no, Jacobi and multigrid preconditioning, and a
 // STREAM-triad kernel in the same run to express the unpreconditioned
-// iteration as a fraction of the machine's memory bandwidth. Prints JSON.
+// iteration as a fraction of the machine's memory bandwidth; and the hybrid multigrid's exact
+// block solve (SupernodalLu) against UMFPACK's solve of the same factors. Prints JSON.
 #include "bench_util.hpp"
 
 #include "flapfsi/core/kokkos_runtime.hpp"
@@ -11,7 +12,9 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -71,6 +74,53 @@ std::string kernel_times(const StencilOperator<Space>& A) {
       "{{\"stencil_apply_s\": {:.5f}, \"stencil_apply_GBps\": {:.2f}, \"dot_s\": {:.5f}, "
       "\"dot_GBps\": {:.2f}, \"axpby_s\": {:.5f}, \"axpby_GBps\": {:.2f}, \"sink\": {}}}",
       t_apply, 2 * gb / t_apply, t_dot, 2 * gb / t_dot, t_axpby, 3 * gb / t_axpby, sink > 0 ? 1 : 0);
+}
+
+// The exact block solve of the hybrid multigrid (SupernodalLu on SparseLu's factors) against
+// UMFPACK's own solve of the same factors, on a matrix like the sphere cloud's block: a 3-D
+// non-symmetric 27-point operator on a 24³ grid (13 824 rows; the D/14 sphere's block has
+// 13 093 rows of about 46 entries). Same right-hand side for all; STREAM-style copy of a
+// buffer the factors' size in the same run for scale.
+std::string block_solve_times() {
+  const int m = 24;
+  const auto id = [m](int i, int j, int k) { return (i * m + j) * m + k; };
+  std::vector<Triplet> t;
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < m; ++j)
+      for (int k = 0; k < m; ++k)
+        for (int di = -1; di <= 1; ++di)
+          for (int dj = -1; dj <= 1; ++dj)
+            for (int dk = -1; dk <= 1; ++dk) {
+              if (i + di < 0 || i + di >= m || j + dj < 0 || j + dj >= m || k + dk < 0 || k + dk >= m) continue;
+              const bool centre = di == 0 && dj == 0 && dk == 0;
+              const double v = centre ? 30.0 : -1.0 + 0.3 * std::sin(1.0 + 3.0 * di + 5.0 * dj + 7.0 * dk + 0.01 * id(i, j, k));
+              t.push_back({id(i, j, k), id(i + di, j + dj, k + dk), v});
+            }
+  const Index n = m * m * m;
+  const HostCsr A = csr_from_triplets(n, n, t);
+  const SparseLu lu(A);
+  const SupernodalLu two(lu), one(lu, std::numeric_limits<std::size_t>::max());
+  std::vector<double> b(static_cast<std::size_t>(n)), x1, x2, x3;
+  for (std::size_t i = 0; i < b.size(); ++i) b[i] = std::sin(0.37 * static_cast<double>(i));
+  const double t_umf = bench::best_of(5, [&] { x1 = lu.solve(b, /*refine=*/false); });
+  const double t_one = bench::best_of(5, [&] { x2 = one.solve(b); });
+  const double t_two = bench::best_of(5, [&] { x3 = two.solve(b); });
+  double diff = 0.0, norm = 0.0;
+  for (std::size_t i = 0; i < b.size(); ++i) {
+    diff = std::max({diff, std::abs(x2[i] - x1[i]), std::abs(x3[i] - x1[i])});
+    norm = std::max(norm, std::abs(x1[i]));
+  }
+  const double bytes = static_cast<double>(two.memory_bytes());
+  std::vector<double> src(static_cast<std::size_t>(bytes / 8.0), 1.0), dst(src.size());
+  const double t_copy = bench::best_of(5, [&] { std::copy(src.begin(), src.end(), dst.begin()); });
+  return fmt::format(
+      "{{\"rows\": {}, \"entries\": {}, \"factor_MB\": {:.1f}, \"supernodes\": {}, \"parallel_fraction\": {:.3f}, "
+      "\"umfpack_solve_ms\": {:.2f}, \"supernodal_1thread_solve_ms\": {:.2f}, \"supernodal_solve_ms\": {:.2f}, "
+      "\"supernodal_over_umfpack\": {:.3f}, \"supernodal_GBps\": {:.2f}, \"copy_1thread_GBps\": {:.2f}, "
+      "\"max_rel_difference\": {:.2e}, \"sink\": {}}}",
+      n, A.nnz(), bytes / 1e6, two.supernodes_u() + two.supernodes_l(), two.parallel_fraction(), 1e3 * t_umf,
+      1e3 * t_one, 1e3 * t_two, t_two / t_umf, bytes / t_two / 1e9, 2.0 * bytes / t_copy / 1e9, diff / norm,
+      dst[dst.size() / 2] > 0.0 ? 1 : 0);
 }
 
 }  // namespace
@@ -136,6 +186,7 @@ int main(int argc, char** argv) {
   fmt::print("  \"bicgstab_bytes_per_unknown_per_iteration\": {:.0f},\n",
              bicgstab_vectors_per_iteration * 8.0);
   fmt::print("  \"kernels_at_largest\": {},\n", kernels);
+  fmt::print("  \"block_lu\": {},\n", block_solve_times());
   fmt::print("  \"bicgstab_iteration_GBps\": {:.2f},\n  \"triad_GBps\": {:.2f},\n  "
              "\"triad_dram_GBps\": {:.2f},\n  \"bandwidth_fraction\": {:.3f}\n}}\n",
              iter_GBps, triad, triad_dram, iter_GBps / triad);

@@ -101,6 +101,24 @@ void derivative_run(Index origin, Index begin, Index end, const Index* cols, con
   }
 }
 
+// True when the span is a run of rows sharing the lattice's (2 Dim + 1)-point pattern, the
+// rows derivative_run takes in SIMD lanes.
+template <int Dim>
+bool lattice_run(const gfd::StencilSet& st, const gfd::StencilSet::Span& sp) {
+  return sp.shared && st.row_size(sp.begin) == 2 * Dim + 1;
+}
+
+// −Σ_c (u_c − u^g_c) d[c][a] for c < n in order from 0: the convective term of component a at
+// row r from the row's first-derivative sums d (u, g: the velocity and node velocity fields,
+// anything indexed [c][r]). The one formula of convective(), F(uⁿ) and the boundary terms.
+template <class U, class G, class Sums>
+inline double convective_sum(int n, const U& u, const G& g, Index r, const Sums& d, int a) {
+  double s = 0.0;
+  FLAPFSI_UNROLL
+  for (int c = 0; c < n; ++c) s -= (u[c][r] - g[c][r]) * d[c][a];
+  return s;
+}
+
 // Several stencil sums in one pass over the rows, each field value read once for all
 // operators (instead of one whole-field product per operator and field, each with its own
 // output field): fn(r, d) for every row r with d[c][a] = Σ_j w_c(r, j) value(a, col_j), c < Dim
@@ -128,7 +146,7 @@ void derivative_sums(const gfd::StencilSet& st, const Value& value, const Fn& fn
     const Index* cols = nullptr;
     Index m = 0;
     constexpr Index lattice_m = 2 * Dim + 1;  // the Cartesian rows' pattern
-    if (sp.shared && st.row_size(sp.begin) == lattice_m) {
+    if (lattice_run<Dim>(st, sp)) {
       for (int c = 0; c < NOps; ++c) w[c] = st.weights(sp.begin, ops[static_cast<std::size_t>(c)]);
       derivative_run<lattice_m, NOps, NF, Diagonal>(sp.begin, sp.begin, sp.end, st.neighbours(sp.begin), w, value, fn);
       continue;
@@ -183,35 +201,11 @@ inline double row_sum(const gfd::StencilSet& st, Index i, gfd::Operator op, cons
   return s;
 }
 
-// D[c][a] = Σ_j w_c(i, j) f_a(col_j), c < dim (the operators ops), a < nf, at row i: what
-// StencilSet::apply(i, ops[c], f_a) gives for each pair. Each sum is formed term by term as
-// row_sum forms it (the same values); the row's pattern and weight pointers are fetched once
-// for all pairs, and each column's values once for all operators.
-template <int Dim, int NF>
-void row_derivatives(const gfd::StencilSet& st, const std::vector<gfd::Operator>& ops, Index i,
-                     const std::array<const VecX*, 3>& f, double (&D)[3][3]) {
-  const Index* cols = st.neighbours(i);
-  const Index m = st.row_size(i);
-  const double* w[Dim];
-  const double* fa[NF];
-  for (int c = 0; c < Dim; ++c) w[c] = st.weights(i, ops[static_cast<std::size_t>(c)]);
-  for (int a = 0; a < NF; ++a) fa[a] = f[static_cast<std::size_t>(a)]->data();
-  double s[Dim][NF] = {};
-  for (Index j = 0; j < m; ++j) {
-    const Index col = cols[j];
-    double v[NF];
-    for (int a = 0; a < NF; ++a) v[a] = fa[a][col];
-    for (int c = 0; c < Dim; ++c)
-      for (int a = 0; a < NF; ++a) s[c][a] += w[c][j] * v[a];
-  }
-  for (int c = 0; c < Dim; ++c)
-    for (int a = 0; a < NF; ++a) D[c][a] = s[c][a];
-}
-
-// fn(r, D) for each r of `rows` (sorted ascending) with D[c][a] = ∂_c f_a at r (c < Dim, a < NF):
-// row_derivatives' values, with the stretches of consecutive rows inside one lattice run taken
-// in SIMD lanes by derivative_run (the far-field faces' rows and their neighbours are such
-// stretches).
+// fn(r, D) for each r of `rows` (sorted ascending) with D[c][a] = Σ_j w_c(r, j) f_a(col_j), c < Dim
+// the operators dx, dy(, dz), a < NF: derivative_sums on a row list (each sum term by term in
+// the stencil's order, as StencilSet::apply), the stretches of consecutive rows inside one
+// lattice run in SIMD lanes by derivative_run (the far-field faces' rows and their neighbours
+// are such stretches).
 template <int Dim, int NF, class Fn>
 void derivative_sums_on(const gfd::StencilSet& st, const std::vector<Index>& rows, const std::array<const VecX*, 3>& f,
                         const Fn& fn) {
@@ -220,7 +214,6 @@ void derivative_sums_on(const gfd::StencilSet& st, const std::vector<Index>& row
   const double* fa[NF];
   for (int a = 0; a < NF; ++a) fa[a] = f[static_cast<std::size_t>(a)]->data();
   const auto value = [&](int a, Index col) { return fa[a][col]; };
-  constexpr Index lattice_m = 2 * Dim + 1;
   constexpr Index chunk = 256;
   const auto m = static_cast<Index>(rows.size());
 #pragma omp parallel for schedule(dynamic, 4) if (m > 8192)
@@ -230,18 +223,20 @@ void derivative_sums_on(const gfd::StencilSet& st, const std::vector<Index>& row
       const Index r = rows[static_cast<std::size_t>(k)];
       const auto it = std::upper_bound(spans.begin(), spans.end(), r,
                                        [](Index x, const gfd::StencilSet::Span& sp) { return x < sp.begin; }) - 1;
-      if (it->shared && st.row_size(it->begin) == lattice_m) {
+      const double* w[Dim];
+      if (lattice_run<Dim>(st, *it)) {
         Index k2 = k + 1;
         while (k2 < k_end && rows[static_cast<std::size_t>(k2)] == r + (k2 - k) && r + (k2 - k) < it->end) ++k2;
-        const double* w[Dim];
         for (int c = 0; c < Dim; ++c) w[c] = st.weights(it->begin, ops[static_cast<std::size_t>(c)]);
-        derivative_run<lattice_m, Dim, NF, false>(it->begin, r, r + (k2 - k), st.neighbours(it->begin), w, value, fn);
+        derivative_run<2 * Dim + 1, Dim, NF, false>(it->begin, r, r + (k2 - k), st.neighbours(it->begin), w, value, fn);
         k = k2;
         continue;
       }
-      double D[3][3];
-      row_derivatives<Dim, NF>(st, ops, r, f, D);
-      fn(r, D);
+      for (int c = 0; c < Dim; ++c) w[c] = st.weights(r, ops[static_cast<std::size_t>(c)]);
+      const Index* cols = st.neighbours(r);
+      double d[Dim][NF] = {};
+      for (Index j = 0; j < st.row_size(r); ++j) derivative_term<Dim, NF, false>(w, j, cols[j], value, d);
+      fn(r, d);
       ++k;
     }
   }
@@ -768,12 +763,7 @@ void ProjectionSolver::convective(const std::array<VecX, 3>& u, std::array<VecX,
   for (int a = 0; a < dim; ++a) out[static_cast<std::size_t>(a)].resize(n);
   auto value = [&](int a, Index col) { return u[static_cast<std::size_t>(a)][col]; };
   auto combine = [&](Index r, const auto& d) {
-    for (int a = 0; a < dim; ++a) {
-      double s = 0.0;
-      for (int c = 0; c < dim; ++c)
-        s -= (u[static_cast<std::size_t>(c)][r] - ug_[static_cast<std::size_t>(c)][r]) * d[c][a];
-      out[static_cast<std::size_t>(a)][r] = s;
-    }
+    for (int a = 0; a < dim; ++a) out[static_cast<std::size_t>(a)][r] = convective_sum(dim, u, ug_, r, d, a);
   };
   if (dim == 3) derivative_sums<3, 3, false>(grid_.stencils, value, combine);
   else derivative_sums<2, 2, false>(grid_.stencils, value, combine);
@@ -806,11 +796,7 @@ void ProjectionSolver::boundary_momentum_terms(const std::array<VecX, 3>& v, std
   }
   // (D[c][a] = ∂_c f_a at the row)
   derivative_sums_on<Dim, Dim>(st, dirichlet_, vf, [&](Index i, const auto& D) {
-    for (int a = 0; a < Dim; ++a) {
-      double s = 0.0;
-      for (int c = 0; c < Dim; ++c) s -= (u[c][i] - g[c][i]) * D[c][a];
-      o[a][i] = s;
-    }
+    for (int a = 0; a < Dim; ++a) o[a][i] = convective_sum(Dim, u, g, i, D, a);
   });
   if (params_.pressure_bc_viscous == "laplacian") {
     parallel_rows(dirichlet_, [&](Index i) {
@@ -954,9 +940,7 @@ StepReport ProjectionSolver::step() {
         constexpr int D = static_cast<int>(std::extent_v<std::remove_reference_t<decltype(d)>>) - 1;  // d[D]: the Laplacians
         FLAPFSI_UNROLL
         for (int a = 0; a < D; ++a) {
-          double c = 0.0;
-          FLAPFSI_UNROLL
-          for (int q = 0; q < D; ++q) c -= (un[q][r] - ug[q][r]) * d[q][a];
+          const double c = convective_sum(D, un, ug, r, d, a);
           double b = un[a][r] + half_dt * (c + nu * d[D][a]);
           if constexpr (decltype(incremental_form)::value) b -= dt * gq[a][r];
           bo[a][r] = b;

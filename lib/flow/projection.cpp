@@ -190,15 +190,21 @@ void gradient_sums(const gfd::StencilSet& st, int dim, const VecX& f, std::array
   else derivative_sums<2, 1, false>(st, value, store);
 }
 
-// Σ_j w_op(i, j) f(col_j) at row i, summed as StencilSet::apply(i, op, f) sums it (the same
-// value), without its per-call checks.
-inline double row_sum(const gfd::StencilSet& st, Index i, gfd::Operator op, const VecX& f) {
+// s[a] = Σ_j w_op(i, j) f_a(col_j) at row i for a < nf, each summed as StencilSet::apply(i, op,
+// f_a) sums it (the same values), in one pass over the row's pattern and without apply's
+// per-call checks (the filter's Laplacians; one pass per component, each fetching the row's
+// weights out of line, were 2.6 % of a developed flow step at 2·10⁶ nodes).
+inline void row_sums(const gfd::StencilSet& st, Index i, gfd::Operator op, int nf, const double* const* f, double* s) {
   const double* w = st.weights(i, op);
   const Index* cols = st.neighbours(i);
   const Index m = st.row_size(i);
-  double s = 0.0;
-  for (Index j = 0; j < m; ++j) s += w[j] * f[cols[j]];
-  return s;
+  double acc[3] = {0.0, 0.0, 0.0};
+  for (Index j = 0; j < m; ++j) {
+    const double wj = w[j];
+    const Index c = cols[j];
+    for (int a = 0; a < nf; ++a) acc[a] += wj * f[a][c];
+  }
+  for (int a = 0; a < nf; ++a) s[a] = acc[a];
 }
 
 // fn(r, D) for each r of `rows` (sorted ascending) with D[c][a] = Σ_j w_c(r, j) f_a(col_j), c < Dim
@@ -241,6 +247,63 @@ void derivative_sums_on(const gfd::StencilSet& st, const std::vector<Index>& row
     }
   }
 }
+
+// The correction's scan of the new iterate un against the last one uo (ProjectionSolver::step),
+// rows added in ascending order per thread and row set, the parts merged so that the result is
+// what one serial scan in node order finds: per component a the largest |Δu_a| and the first
+// node reaching it, the first node whose Δu_a is not finite, and the largest |u_a| over the
+// finite ones; for the blow-up check, the largest |u|² and its first node, and the first node
+// whose |u|² is not finite. (One pass with the update u = u* − Δt ∇φ instead of one per
+// component and another over the accepted velocity.)
+struct ChangeScan {
+  double change[3] = {0.0, 0.0, 0.0};
+  Index worst[3] = {-1, -1, -1};
+  Index bad[3] = {-1, -1, -1};
+  double umax = 0.0;
+  double speed2 = 0.0;
+  Index fastest = -1, bad_speed = -1;
+
+  void add(int dim, Index i, const double* un, const double* uo) {
+    for (int a = 0; a < dim; ++a) {
+      const double d = std::abs(un[a] - uo[a]);
+      if (!std::isfinite(d)) {
+        if (bad[a] < 0) bad[a] = i;
+        continue;
+      }
+      if (d > change[a]) {
+        change[a] = d;
+        worst[a] = i;
+      }
+      umax = std::max(umax, std::abs(un[a]));
+    }
+    double s = 0.0;
+    for (int a = 0; a < dim; ++a) s += un[a] * un[a];
+    if (!std::isfinite(s)) {
+      if (bad_speed < 0) bad_speed = i;
+    } else if (s > speed2) {
+      speed2 = s;
+      fastest = i;
+    }
+  }
+  static void first_of(Index& mine, Index theirs) {
+    if (theirs >= 0 && (mine < 0 || theirs < mine)) mine = theirs;
+  }
+  static void largest_of(double& v, Index& at, double v_o, Index at_o) {
+    if (at_o >= 0 && (v_o > v || (v_o == v && at_o < at))) {
+      v = v_o;
+      at = at_o;
+    }
+  }
+  void merge(const ChangeScan& o) {
+    for (int a = 0; a < 3; ++a) {
+      first_of(bad[a], o.bad[a]);
+      largest_of(change[a], worst[a], o.change[a], o.worst[a]);
+    }
+    umax = std::max(umax, o.umax);
+    first_of(bad_speed, o.bad_speed);
+    largest_of(speed2, fastest, o.speed2, o.fastest);
+  }
+};
 
 // One fluid row of the Picard momentum matrix (ProjectionSolver::solve_momentum), entry j of m:
 // δ_j0 − Δt/2 (ν wl_j − Σ_d a_d wd_dj), a = ũ − u^g at the row, wl and wd the row's Laplacian
@@ -505,6 +568,10 @@ struct ProjectionSolver::Pressure {
 struct ProjectionSolver::Momentum {
   enum Kind : char { fluid, velocity, zero_gradient };
   std::vector<char> kind;
+  // Rows whose solution solve_momentum returns as it is (the filter sweeps read v − u^k there:
+  // FlowParams::gfd_filter_sweeps); empty when there are none. On the others it returns
+  // u* = v + Δt ∇φ (fluid and, with boundary_correction, velocity rows) in the same pass.
+  std::vector<char> raw;
   // Per stencil span: a run of fluid rows with the lattice's (2 dim + 1)-point pattern, whose
   // matrix rows are then consecutive blocks of that size (refilled in SIMD lanes).
   std::vector<char> lattice_run;
@@ -722,35 +789,49 @@ Vec3 ProjectionSolver::boundary_velocity(std::size_t b, double t) const {
   FLAPFSI_THROW(InternalError, "flow: boundary node {} has no velocity value (zero-gradient condition)", i);
 }
 
+std::vector<Vec3> ProjectionSolver::boundary_values(double t) const {
+  std::vector<Vec3> g(boundary_.size(), Vec3::Zero());
+  // (serial: the conditions' callbacks are not known to be thread-safe)
+  for (std::size_t b = 0; b < boundary_.size(); ++b)
+    if (boundary_kind_[b] != BoundaryKind::zero_gradient) g[b] = boundary_velocity(b, t);
+  return g;
+}
+
 void ProjectionSolver::apply_velocity_boundary(std::array<VecX, 3>& u, double t) const {
+  apply_velocity_boundary(u, boundary_values(t));
+}
+
+void ProjectionSolver::apply_velocity_boundary(std::array<VecX, 3>& u, const std::vector<Vec3>& g) const {
   const int dim = grid_.dim;
   const auto ops = gfd::node_operators(dim);
   // Dirichlet first, then the zero-normal-gradient nodes (which may use Dirichlet values).
-  for (int pass = 0; pass < 2; ++pass) {
-    for (std::size_t b = 0; b < boundary_.size(); ++b) {
-      const Index i = boundary_[b];
-      const auto si = static_cast<std::size_t>(i);
-      const BoundaryKind kind = boundary_kind_[b];
-      if (pass == 0 && kind != BoundaryKind::zero_gradient) {
-        const Vec3 v = boundary_velocity(b, t);
-        for (int c = 0; c < dim; ++c) u[static_cast<std::size_t>(c)][i] = v[c];
-      } else if (pass == 1 && kind == BoundaryKind::zero_gradient) {
-        // n·∇u = 0: u_i = −Σ_{j≠i} W_ij u_j / W_ii, W = Σ_c n_c d_c.
-        const Index m = grid_.stencils.row_size(i);
-        const Index* nb = grid_.stencils.neighbours(i);
-        const Vec3& nrm = grid_.normal[si];
-        const double* wc[3];
-        for (int c = 0; c < dim; ++c) wc[c] = grid_.stencils.weights(i, ops[static_cast<std::size_t>(c)]);
-        for (int a = 0; a < dim; ++a) {
-          double wii = 0.0, s = 0.0;
-          for (int c = 0; c < dim; ++c) {
-            const double* w = wc[c];
-            wii += nrm[c] * w[0];
-            for (Index j = 1; j < m; ++j) s += nrm[c] * w[j] * u[static_cast<std::size_t>(a)][nb[j]];
-          }
-          u[static_cast<std::size_t>(a)][i] = -s / wii;
-        }
+  const auto nb = static_cast<Index>(boundary_.size());
+  parallel_rows(nb, [&](Index b) {
+    const auto sb = static_cast<std::size_t>(b);
+    if (boundary_kind_[sb] == BoundaryKind::zero_gradient) return;
+    const Index i = boundary_[sb];
+    for (int c = 0; c < dim; ++c) u[static_cast<std::size_t>(c)][i] = g[sb][c];
+  });
+  // (serial, in boundary_ order: a zero-gradient row reads its neighbours' new values, other
+  // zero-gradient rows' among them on an outflow face)
+  for (std::size_t b = 0; b < boundary_.size(); ++b) {
+    if (boundary_kind_[b] != BoundaryKind::zero_gradient) continue;
+    const Index i = boundary_[b];
+    const auto si = static_cast<std::size_t>(i);
+    // n·∇u = 0: u_i = −Σ_{j≠i} W_ij u_j / W_ii, W = Σ_c n_c d_c.
+    const Index m = grid_.stencils.row_size(i);
+    const Index* nb_i = grid_.stencils.neighbours(i);
+    const Vec3& nrm = grid_.normal[si];
+    const double* wc[3];
+    for (int c = 0; c < dim; ++c) wc[c] = grid_.stencils.weights(i, ops[static_cast<std::size_t>(c)]);
+    for (int a = 0; a < dim; ++a) {
+      double wii = 0.0, s = 0.0;
+      for (int c = 0; c < dim; ++c) {
+        const double* w = wc[c];
+        wii += nrm[c] * w[0];
+        for (Index j = 1; j < m; ++j) s += nrm[c] * w[j] * u[static_cast<std::size_t>(a)][nb_i[j]];
       }
+      u[static_cast<std::size_t>(a)][i] = -s / wii;
     }
   }
 }
@@ -906,6 +987,7 @@ StepReport ProjectionSolver::step() {
   const double dt = dt_;
   const double nu = 1.0 / params_.reynolds;
   const double t1 = state_.t + dt;
+  const std::vector<Vec3> g1 = boundary_values(t1);  // the velocity rows' values at t^{n+1}
   const auto ops = gfd::node_operators(dim);
   const gfd::Operator lap = gfd::Operator::laplacian;
   const bool implicit_momentum = params_.momentum == "implicit" ||
@@ -968,18 +1050,22 @@ StepReport ProjectionSolver::step() {
   std::array<VecX, 3> l1;
   if (filtering)
     for (int a = 0; a < dim; ++a) l1[static_cast<std::size_t>(a)] = VecX(n);
-  auto lap_sum = [&](Index i, const VecX& f) { return row_sum(grid_.stencils, i, lap, f); };
   // out[a] −= weight α h⁴ ∇²∇² f[a] on the GFD rows, a < dim
   auto subtract_filter = [&](const std::array<const VecX*, 3>& f, double weight, const std::array<VecX*, 3>& out) {
+    const double* fa[3] = {f[0]->data(), f[1]->data(), dim == 3 ? f[2]->data() : nullptr};
+    double* la[3] = {l1[0].data(), l1[1].data(), dim == 3 ? l1[2].data() : nullptr};
     parallel_rows(filter_support_, [&](Index i) {
-      for (int a = 0; a < dim; ++a) l1[static_cast<std::size_t>(a)][i] = lap_sum(i, *f[static_cast<std::size_t>(a)]);
+      double s[3];
+      row_sums(grid_.stencils, i, lap, dim, fa, s);
+      for (int a = 0; a < dim; ++a) la[a][i] = s[a];
     });
     const auto m = static_cast<Index>(gfd_fluid_.size());
     parallel_rows(m, [&](Index k) {
       const Index i = gfd_fluid_[static_cast<std::size_t>(k)];
+      double s[3];
+      row_sums(grid_.stencils, i, lap, dim, la, s);
       for (int a = 0; a < dim; ++a)
-        (*out[static_cast<std::size_t>(a)])[i] -=
-            weight * alpha * filter_h4_[static_cast<std::size_t>(k)] * lap_sum(i, l1[static_cast<std::size_t>(a)]);
+        (*out[static_cast<std::size_t>(a)])[i] -= weight * alpha * filter_h4_[static_cast<std::size_t>(k)] * s[a];
     });
   };
   if (filtering) subtract_filter({&state_.u[0], &state_.u[1], &state_.u[2]}, 0.5, {&base[0], &base[1], &base[2]});
@@ -1007,7 +1093,7 @@ StepReport ProjectionSolver::step() {
     u[sa] = order == 0 ? state_.u[sa] : extrapolate(state_.u[sa], previous_.u[sa], previous2_.u[sa]);
   }
   for (int a = dim; a < 3; ++a) u[static_cast<std::size_t>(a)] = state_.u[static_cast<std::size_t>(a)];
-  apply_velocity_boundary(u, t1);
+  apply_velocity_boundary(u, g1);
   // φ: the total and relaxed forms solve for q^{n+1/2} itself, the incremental form for
   // q^{n+1/2} − q^{n−1/2}.
   VecX phi(n);
@@ -1038,6 +1124,8 @@ StepReport ProjectionSolver::step() {
   double previous_change = 0.0;  // the last iteration's max|Δu|, velocity units (momentum_forcing)
   std::array<std::vector<double>, 3> base_gfd;  // base on the GFD fluid rows before the filter's iterate half
   std::array<VecX, 3> source;    // the fields whose divergence is the Poisson source
+  std::vector<double> rhs_boundary;  // the boundary rows' Poisson data, per boundary_ row
+  ChangeScan last_scan;  // the last iteration's (its new iterate is the accepted velocity)
   for (int it = 0; it < params_.max_iterations; ++it) {
     auto t0 = Clock::now();
     if (!gp_ready) gradient_sums(grid_.stencils, dim, phi, gp);
@@ -1063,7 +1151,7 @@ StepReport ProjectionSolver::step() {
     // The previous iteration's max|Δu| (the first: the last step's first), for the forcings.
     const double last_change = it == 0 ? first_change_ : previous_change;
     if (implicit_momentum) {
-      iteration_momentum = solve_momentum(u, base_k, gp, t1, ustar, params_.momentum_forcing * last_change);
+      iteration_momentum = solve_momentum(u, base_k, gp, g1, ustar, params_.momentum_forcing * last_change);
       rep.momentum_iterations += iteration_momentum;
       // The filter's iterate half taken implicitly on the GFD rows (FlowParams::gfd_filter_sweeps):
       // w = v − ½α h⁴∇⁴(w − u^k), Richardson from w = v; zero correction at the fixed point.
@@ -1095,12 +1183,15 @@ StepReport ProjectionSolver::step() {
           parallel_rows(gfd_fluid_, [&](Index i) { ustar[sa][i] = u[sa][i] + d[sa][i]; });
         }
       }
-      // ustar now holds v = u^{n+1} candidate; u* = v + Δt ∇φ on fluid and velocity-boundary nodes.
-      for (int a = 0; a < dim; ++a) {
-        const auto sa = static_cast<std::size_t>(a);
-        parallel_rows(fluid_, [&](Index i) { ustar[sa][i] += dt * gp[sa][i]; });
-        if (params_.boundary_correction)
-          parallel_rows(dirichlet_, [&](Index i) { ustar[sa][i] += dt * gp[sa][i]; });
+      // u* = v + Δt ∇φ on fluid and velocity-boundary nodes: solve_momentum added it on the
+      // rows it did not leave to the filter (Momentum::raw), here the rest.
+      if (!momentum_->raw.empty()) {
+        const auto& kind = momentum_->kind;
+        parallel_rows(filter_support2_, [&](Index i) {
+          const char k = kind[static_cast<std::size_t>(i)];
+          if (k == Momentum::fluid || (k == Momentum::velocity && params_.boundary_correction))
+            for (int a = 0; a < dim; ++a) ustar[static_cast<std::size_t>(a)][i] += dt * gp[static_cast<std::size_t>(a)][i];
+        });
       }
     }
     for (int sweep = 0; sweep < (implicit_momentum ? 0 : params_.momentum_sweeps); ++sweep) {
@@ -1128,7 +1219,7 @@ StepReport ProjectionSolver::step() {
           ustar[sa][i] = num / (1.0 - 0.5 * dt * fdiag[i]);
         }
       }
-      apply_velocity_boundary(ustar, t1);
+      apply_velocity_boundary(ustar, g1);
       // u* on velocity boundaries: g + Δt/2 ∇p^k, so that u^{n+1} = u* − Δt/2 ∇p^{n+1} holds on
       // every node once the iteration has converged (Kim & Moin 1985). With u* = g there (the
       // paper's STEP 1 read literally) D u* carries an O(Δt/h) source next to the boundary and
@@ -1140,7 +1231,7 @@ StepReport ProjectionSolver::step() {
         ut[sa] = ustar[sa];
         for (Index i : fluid_) ut[sa][i] -= dt * gp[sa][i];
       }
-      apply_velocity_boundary(ut, t1);
+      apply_velocity_boundary(ut, g1);
     }
     rep.seconds_momentum += seconds_since(t0);
 
@@ -1220,31 +1311,41 @@ StepReport ProjectionSolver::step() {
           bc_terms_t_ = state_.t;
         }
       }
-      for (Index i : boundary_) {
-        const auto si = static_cast<std::size_t>(i);
-        const auto& bc = grid_.conditions[static_cast<std::size_t>(grid_.boundary_of[si])];
-        // Increment data: φ = −pⁿ (p = 0 on outflow), n·∇φ = g − n·∇pⁿ on Neumann rows.
-        double npn = 0.0;
-        if (incremental)
-          for (int a = 0; a < dim; ++a) npn += grid_.normal[si][a] * gpn[static_cast<std::size_t>(a)][i];
-        if (bc.pressure_dirichlet()) {
-          rhs[si] = incremental ? -state_.p_half[i] : 0.0;
-          continue;
+      // The boundary rows' data are the same in every iteration of the step (pⁿ, ∇pⁿ, the
+      // extrapolated terms, the conditions at tⁿ and t^{n+1}): formed in the first (serially,
+      // the callbacks), written in parallel after.
+      if (rhs_boundary.size() != boundary_.size()) {
+        rhs_boundary.resize(boundary_.size());
+        for (std::size_t b = 0; b < boundary_.size(); ++b) {
+          const Index i = boundary_[b];
+          const auto si = static_cast<std::size_t>(i);
+          const auto& bc = grid_.conditions[static_cast<std::size_t>(grid_.boundary_of[si])];
+          // Increment data: φ = −pⁿ (p = 0 on outflow), n·∇φ = g − n·∇pⁿ on Neumann rows.
+          double npn = 0.0;
+          if (incremental)
+            for (int a = 0; a < dim; ++a) npn += grid_.normal[si][a] * gpn[static_cast<std::size_t>(a)][i];
+          if (bc.pressure_dirichlet()) {
+            rhs_boundary[b] = incremental ? -state_.p_half[i] : 0.0;
+            continue;
+          }
+          if (!bc.velocity_dirichlet()) {  // far field: n·∇p = 0
+            rhs_boundary[b] = -npn;
+            continue;
+          }
+          Vec3 dudt = Vec3::Zero();
+          if (boundary_kind_[b] == BoundaryKind::velocity) {  // (g1[b]: the field at t^{n+1})
+            dudt = bc.field_dt ? bc.field_dt(grid_.x[si], state_.t + 0.5 * dt)
+                               : (g1[b] - bc.field(grid_.x[si], state_.t)) / dt;
+          }
+          double g = 0.0;
+          for (int a = 0; a < dim; ++a)
+            g += grid_.normal[si][a] * (-dudt[a] + bc_terms[static_cast<std::size_t>(a)][i]);
+          rhs_boundary[b] = g - npn;
         }
-        if (!bc.velocity_dirichlet()) {  // far field: n·∇p = 0
-          rhs[si] = -npn;
-          continue;
-        }
-        Vec3 dudt = Vec3::Zero();
-        if (bc.type == "velocity") {
-          dudt = bc.field_dt ? bc.field_dt(grid_.x[si], state_.t + 0.5 * dt)
-                             : (bc.field(grid_.x[si], t1) - bc.field(grid_.x[si], state_.t)) / dt;
-        }
-        double g = 0.0;
-        for (int a = 0; a < dim; ++a)
-          g += grid_.normal[si][a] * (-dudt[a] + bc_terms[static_cast<std::size_t>(a)][i]);
-        rhs[si] = g - npn;
       }
+      parallel_rows(static_cast<Index>(boundary_.size()), [&](Index b) {
+        rhs[static_cast<std::size_t>(boundary_[static_cast<std::size_t>(b)])] = rhs_boundary[static_cast<std::size_t>(b)];
+      });
     }
     VecX phinew;
     try {
@@ -1262,47 +1363,65 @@ StepReport ProjectionSolver::step() {
     t0 = Clock::now();
     gradient_sums(grid_.stencils, dim, phinew, gp);  // also the next iteration's ∇φ
     for (int a = 0; a < dim; ++a) unew[static_cast<std::size_t>(a)].resize(n);
-    parallel_rows(n, [&](Index i) {  // u^{k+1} = u* − Δt ∇φ on fluid nodes, u* elsewhere
-      const bool fluid = grid_.role[static_cast<std::size_t>(i)] == NodeRole::fluid;
-      for (int a = 0; a < dim; ++a) {
-        const auto sa = static_cast<std::size_t>(a);
-        unew[sa][i] = fluid ? ustar[sa][i] - dt * gp[sa][i] : ustar[sa][i];
-      }
-    });
-    gp_ready = true;
-    apply_velocity_boundary(unew, t1);
+    // u^{k+1} = u* − Δt ∇φ on fluid nodes, u* elsewhere (then the boundary values), and in the
+    // same pass the scan of the fluid rows (ChangeScan); the boundary rows' after their values.
     // Largest change and the first node reaching it (component-major order, as a serial scan
     // finds it), largest |u|; a NaN or infinity stops the run at the first node that has one.
-    double change = 0.0, umax = 0.0;
-    worst = -1;
-    for (int a = 0; a < dim; ++a) {
-      const auto sa = static_cast<std::size_t>(a);
-      double c_a = 0.0;
-      Index w_a = -1, bad = -1;
+    ChangeScan scan;
+    {
+      const double* us[3] = {ustar[0].data(), ustar[1].data(), ustar[2].data()};
+      const double* gq[3] = {gp[0].data(), gp[1].data(), gp[2].data()};
+      const double* uo[3] = {u[0].data(), u[1].data(), u[2].data()};
+      double* un[3] = {unew[0].data(), unew[1].data(), unew[2].data()};
+      const NodeRole* role = grid_.role.data();
 #pragma omp parallel if (n > 8192)
       {
-        double c_loc = 0.0, m_loc = 0.0;
-        Index w_loc = -1, bad_loc = -1;
+        ChangeScan local;
 #pragma omp for schedule(static) nowait
         for (Index i = 0; i < n; ++i) {
-          const double d = std::abs(unew[sa][i] - u[sa][i]);
-          if (!std::isfinite(d)) {
-            if (bad_loc < 0) bad_loc = i;
-            continue;
+          const bool fluid = role[i] == NodeRole::fluid;
+          double vn[3], vo[3];
+          for (int a = 0; a < dim; ++a) {
+            vn[a] = fluid ? us[a][i] - dt * gq[a][i] : us[a][i];
+            un[a][i] = vn[a];
+            vo[a] = uo[a][i];
           }
-          if (d > c_loc) { c_loc = d; w_loc = i; }
-          m_loc = std::max(m_loc, std::abs(unew[sa][i]));
+          if (fluid) local.add(dim, i, vn, vo);
         }
 #pragma omp critical(flapfsi_flow_change)
-        {
-          umax = std::max(umax, m_loc);
-          if (bad_loc >= 0 && (bad < 0 || bad_loc < bad)) bad = bad_loc;
-          if (w_loc >= 0 && (c_loc > c_a || (c_loc == c_a && w_loc < w_a))) { c_a = c_loc; w_a = w_loc; }
-        }
+        scan.merge(local);
       }
-      if (bad >= 0) fail("nan", "a velocity became NaN or infinite", bad);
-      if (c_a > change) { change = c_a; worst = w_a; }
+      gp_ready = true;
+      apply_velocity_boundary(unew, g1);
+      const auto nb = static_cast<Index>(boundary_.size());
+#pragma omp parallel if (nb > 8192)
+      {
+        ChangeScan local;
+#pragma omp for schedule(static) nowait
+        for (Index b = 0; b < nb; ++b) {
+          const Index i = boundary_[static_cast<std::size_t>(b)];
+          double vn[3], vo[3];
+          for (int a = 0; a < dim; ++a) {
+            vn[a] = un[a][i];
+            vo[a] = uo[a][i];
+          }
+          local.add(dim, i, vn, vo);
+        }
+#pragma omp critical(flapfsi_flow_change)
+        scan.merge(local);
+      }
     }
+    double change = 0.0;
+    const double umax = scan.umax;
+    worst = -1;
+    for (int a = 0; a < dim; ++a) {
+      if (scan.bad[a] >= 0) fail("nan", "a velocity became NaN or infinite", scan.bad[a]);
+      if (scan.change[a] > change) {
+        change = scan.change[a];
+        worst = scan.worst[a];
+      }
+    }
+    last_scan = scan;
     // Contraction rate R (FlowParams::convergence_rate_steps), from the changes in velocity units.
     const long this_step = state_.step + 1;
     if (params_.convergence_rate_steps > 0 && it > 0 && previous_change > 0.0) {
@@ -1338,35 +1457,25 @@ StepReport ProjectionSolver::step() {
          worst);
   }
   VecX p_half(n), p(n);
-  parallel_rows(n, [&](Index i) {
-    const double q = incremental ? state_.p_half[i] + phi[i] : phi[i];
-    p_half[i] = q;
-    p[i] = q + 0.5 * (q - state_.p_half[i]);  // extrapolated to t^{n+1}
-  });
   // Blow-up checks before the step is accepted: the first node with a NaN or infinity, the
-  // first node of largest |u| (threads over rows, combined as a serial scan finds them).
-  double umax2 = 0.0;
-  Index at = -1, bad = -1;
+  // first node of largest |u| (the velocity's from the last iteration's scan, the pressure's
+  // here; threads over rows, combined as a serial scan finds them).
+  Index bad = last_scan.bad_speed;
 #pragma omp parallel if (n > 8192)
   {
-    double m_loc = 0.0;
-    Index at_loc = -1, bad_loc = -1;
+    Index bad_loc = -1;
 #pragma omp for schedule(static) nowait
     for (Index i = 0; i < n; ++i) {
-      double s = 0.0;
-      for (int a = 0; a < dim; ++a) s += u[static_cast<std::size_t>(a)][i] * u[static_cast<std::size_t>(a)][i];
-      if (!std::isfinite(s) || !std::isfinite(p[i])) {
-        if (bad_loc < 0) bad_loc = i;
-        continue;
-      }
-      if (s > m_loc) { m_loc = s; at_loc = i; }
+      const double q = incremental ? state_.p_half[i] + phi[i] : phi[i];
+      p_half[i] = q;
+      p[i] = q + 0.5 * (q - state_.p_half[i]);  // extrapolated to t^{n+1}
+      if (!std::isfinite(p[i]) && bad_loc < 0) bad_loc = i;
     }
 #pragma omp critical(flapfsi_flow_blowup)
-    {
-      if (bad_loc >= 0 && (bad < 0 || bad_loc < bad)) bad = bad_loc;
-      if (at_loc >= 0 && (m_loc > umax2 || (m_loc == umax2 && at_loc < at))) { umax2 = m_loc; at = at_loc; }
-    }
+    ChangeScan::first_of(bad, bad_loc);
   }
+  const double umax2 = last_scan.speed2;
+  const Index at = last_scan.fastest;
   if (bad >= 0) fail("nan", "a velocity or pressure became NaN or infinite", bad);
   const double umax = std::sqrt(umax2);
   rep.cfl = umax * dt / grid_.h_min;
@@ -1402,14 +1511,17 @@ StepReport ProjectionSolver::step() {
 // STEP 1 as one linear system per velocity component for v = u^{n+1} (with u* = v + Δt ∇φ):
 //   fluid rows      v − Δt/2 [ν ∇²v − ((ũ − u^g)·∇) v] = base − Δt ∇φ   (Picard: ũ the iterate)
 //   velocity rows   v = g(t^{n+1});   zero-gradient rows  n·∇v = 0.
+// Returns u* = v + Δt ∇φ on fluid and (with boundary_correction) velocity rows in the pass that
+// unpacks v, v itself elsewhere and on Momentum::raw's rows (the caller adds Δt ∇φ there after
+// the filter sweeps; a separate pass over the fluid rows was 1.3 % of a developed flow step).
 // Every Picard iteration refills the matrix values in parallel (pattern made on the first call).
 // The matrix is the same for every component: the dim systems are solved as one, A ⊗ I_dim on
 // interleaved vectors (linalg::InterleavedCsr; the matrix read once per product for all
 // components; before 2026-12-20 one BiCGStab per component). Its stopping test is on the
 // combined residual's 2-norm, which bounds every component's residual.
 int ProjectionSolver::solve_momentum(const std::array<VecX, 3>& ut, const std::array<VecX, 3>& base,
-                                     const std::array<VecX, 3>& gp, double t1, std::array<VecX, 3>& v,
-                                     double atol) {
+                                     const std::array<VecX, 3>& gp, const std::vector<Vec3>& g,
+                                     std::array<VecX, 3>& v, double atol) {
   const int dim = grid_.dim;
   const Index n = grid_.size();
   const double dt = dt_, nu = 1.0 / params_.reynolds;
@@ -1446,6 +1558,10 @@ int ProjectionSolver::solve_momentum(const std::array<VecX, 3>& ut, const std::a
         run = M->kind[static_cast<std::size_t>(i)] == Momentum::fluid && grid_.stencils.row_size(i) == 2 * dim + 1;
       M->lattice_run[k] = run ? 1 : 0;
     }
+    if (params_.gfd_filter > 0.0 && !gfd_fluid_.empty() && params_.gfd_filter_sweeps > 0) {
+      M->raw.assign(static_cast<std::size_t>(n), 0);
+      for (Index i : filter_support2_) M->raw[static_cast<std::size_t>(i)] = 1;
+    }
     M->op = std::make_shared<linalg::CsrMatrix<linalg::DefaultSpace>>(std::move(A));
     M->op_components = std::make_unique<linalg::InterleavedCsr<linalg::DefaultSpace>>(M->op, dim);
     const linalg::SolverParams sp = linalg::SolverParams{}.with_type("bicgstab").with_preconditioner("jacobi")
@@ -1459,9 +1575,6 @@ int ProjectionSolver::solve_momentum(const std::array<VecX, 3>& ut, const std::a
   }
   Momentum& M = *momentum_;
   if (M.solver->params().atol != atol) M.solver->set_tolerances(params_.momentum_rtol, atol);
-  std::vector<Vec3> g(boundary_.size(), Vec3::Zero());  // the velocity rows' values at t1
-  for (std::size_t b = 0; b < boundary_.size(); ++b)
-    if (boundary_kind_[b] != BoundaryKind::zero_gradient) g[b] = boundary_velocity(b, t1);
   // Values of the Picard matrix, in place; velocity rows keep their 1.
   const std::vector<int>& rowptr = M.op->host_rowptr();
   // By spans of the stencils: the rows of a run share its first row's weights, which then stay
@@ -1517,9 +1630,11 @@ int ProjectionSolver::solve_momentum(const std::array<VecX, 3>& ut, const std::a
       xh(dim * i + a) = ut[sa][i];
     }
   });
-  for (std::size_t b = 0; b < boundary_.size(); ++b)
-    if (boundary_kind_[b] != BoundaryKind::zero_gradient)
-      for (int a = 0; a < dim; ++a) bh(dim * boundary_[b] + a) = g[b][a];
+  parallel_rows(static_cast<Index>(boundary_.size()), [&](Index b) {
+    const auto sb = static_cast<std::size_t>(b);
+    if (boundary_kind_[sb] != BoundaryKind::zero_gradient)
+      for (int a = 0; a < dim; ++a) bh(dim * boundary_[sb] + a) = g[sb][a];
+  });
   Kokkos::deep_copy(M.b, bh);
   Kokkos::deep_copy(M.x, xh);
   linalg::SolveResult r;
@@ -1536,8 +1651,17 @@ int ProjectionSolver::solve_momentum(const std::array<VecX, 3>& ut, const std::a
   }
   Kokkos::deep_copy(xh, M.x);
   for (int a = 0; a < dim; ++a) v[static_cast<std::size_t>(a)] = VecX(n);
+  const bool correct_boundary = params_.boundary_correction;
+  const char* raw = M.raw.empty() ? nullptr : M.raw.data();
   parallel_rows(n, [&](Index i) {
-    for (int a = 0; a < dim; ++a) v[static_cast<std::size_t>(a)][i] = xh(dim * i + a);
+    const auto si = static_cast<std::size_t>(i);
+    const char k = M.kind[si];
+    const bool add = (k == Momentum::fluid || (k == Momentum::velocity && correct_boundary)) && !(raw && raw[si]);
+    for (int a = 0; a < dim; ++a) {
+      const auto sa = static_cast<std::size_t>(a);
+      const double x = xh(dim * i + a);
+      v[sa][i] = add ? x + dt * gp[sa][i] : x;
+    }
   });
   return r.iterations;
 }

@@ -247,8 +247,13 @@ class ProjectionSolver {
   struct Pressure;
   struct Momentum;
   void apply_velocity_boundary(std::array<VecX, 3>& u, double t) const;
+  /// The same with the velocity rows' values given: g[b] for boundary_[b] (boundary_values).
+  void apply_velocity_boundary(std::array<VecX, 3>& u, const std::vector<Vec3>& g) const;
   /// The velocity boundary_[b] has at t (InternalError for a zero-gradient node).
   Vec3 boundary_velocity(std::size_t b, double t) const;
+  /// boundary_velocity(b, t) for every b (zero on zero-gradient rows): a step evaluates the
+  /// conditions' callbacks once for its several boundary applications at t^{n+1}.
+  std::vector<Vec3> boundary_values(double t) const;
   /// u ← u − G L⁻¹ D u with homogeneous boundary data, then the boundary values at t;
   /// returns the pressure iterations (FlowParams::project_initial).
   int project(std::array<VecX, 3>& u, double t);
@@ -259,8 +264,10 @@ class ProjectionSolver {
   template <int Dim>
   void boundary_momentum_terms(const std::array<VecX, 3>& u, std::array<VecX, 3>& out) const;
   /// atol: the residual 2-norm at which the solves may stop early (FlowParams::momentum_forcing).
+  /// g: boundary_values(t^{n+1}). v: u* = v + Δt ∇φ (gp = ∇φ), the solution v itself on
+  /// the rows Momentum::raw marks and on zero-gradient rows.
   int solve_momentum(const std::array<VecX, 3>& ut, const std::array<VecX, 3>& base,
-                     const std::array<VecX, 3>& gp, double t1, std::array<VecX, 3>& v, double atol);
+                     const std::array<VecX, 3>& gp, const std::vector<Vec3>& g, std::array<VecX, 3>& v, double atol);
   /// Whether this grid steps in incremental form, and τ of the relaxed form (0 when not relaxed).
   bool uses_incremental_form() const;
   double relaxation_time() const;

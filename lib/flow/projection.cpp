@@ -4,6 +4,7 @@
 
 #include "flapfsi/core/kokkos_runtime.hpp"
 #include "flapfsi/core/log.hpp"
+#include "flapfsi/flow/momentum_operator.hpp"
 #include "flapfsi/linalg/csr_matrix.hpp"
 #include "flapfsi/linalg/direct.hpp"
 #include "flapfsi/linalg/factory.hpp"
@@ -15,6 +16,7 @@
 #include <chrono>
 #include <cmath>
 #include <iterator>
+#include <map>
 #include <type_traits>
 
 namespace flapfsi::flow {
@@ -317,30 +319,6 @@ inline void picard_entries(Index m, int dim, const double* wl, const double* con
   }
 }
 
-// picard_entries for the rows [begin, end) of a run of fluid rows with an M-point pattern (one
-// pattern's weights; rows M values apart from out), in SIMD lanes (M and Dim known at compile
-// time; the same values as row by row).
-template <int M, int Dim>
-void momentum_run(Index begin, Index end, const double* wl, const double* const* wd, const std::array<VecX, 3>& ut,
-                  const std::array<VecX, 3>& ug, double nu, double dt, double* out) {
-  double cl[M], cd[Dim][M];
-  const double* wcd[Dim];
-  const double* u[Dim];
-  const double* g[Dim];
-  for (int j = 0; j < M; ++j) cl[j] = wl[j];
-  for (int d = 0; d < Dim; ++d) {
-    for (int j = 0; j < M; ++j) cd[d][j] = wd[d][j];
-    wcd[d] = cd[d];
-    u[d] = ut[static_cast<std::size_t>(d)].data();
-    g[d] = ug[static_cast<std::size_t>(d)].data();
-  }
-#pragma omp simd
-  for (Index r = begin; r < end; ++r) {
-    double a[Dim];
-    for (int d = 0; d < Dim; ++d) a[d] = u[d][r] - g[d][r];
-    picard_entries(M, Dim, cl, wcd, a, nu, dt, out + (r - begin) * M);
-  }
-}
 }  // namespace
 
 double FlowParams::cfl_step(double h_min) const { return cfl * h_min / reference_velocity; }
@@ -572,11 +550,11 @@ struct ProjectionSolver::Momentum {
   // FlowParams::gfd_filter_sweeps); empty when there are none. On the others it returns
   // u* = v + Δt ∇φ (fluid and, with boundary_correction, velocity rows) in the same pass.
   std::vector<char> raw;
-  // Per stencil span: a run of fluid rows with the lattice's (2 dim + 1)-point pattern, whose
-  // matrix rows are then consecutive blocks of that size (refilled in SIMD lanes).
-  std::vector<char> lattice_run;
-  std::shared_ptr<linalg::CsrMatrix<linalg::DefaultSpace>> op;  // its values are refilled in place
-  std::unique_ptr<linalg::InterleavedCsr<linalg::DefaultSpace>> op_components;  // op ⊗ I_dim
+  // The matrix: lattice runs of fluid rows applied from ũ − u^g, the other rows stored
+  // (MomentumOperator); its stored fluid rows (k of its stored rows) and the rows whose weights
+  // they read (a run's first row), refilled with every Picard iterate.
+  std::unique_ptr<MomentumOperator<linalg::DefaultSpace>> op;
+  std::vector<Index> stored_fluid, stored_weight_row;
   std::unique_ptr<linalg::LinearSolver<linalg::DefaultSpace>> solver;
   linalg::Vector<linalg::DefaultSpace> b, x;  // interleaved, dim·n
 };
@@ -1514,11 +1492,12 @@ StepReport ProjectionSolver::step() {
 // Returns u* = v + Δt ∇φ on fluid and (with boundary_correction) velocity rows in the pass that
 // unpacks v, v itself elsewhere and on Momentum::raw's rows (the caller adds Δt ∇φ there after
 // the filter sweeps; a separate pass over the fluid rows was 1.3 % of a developed flow step).
-// Every Picard iteration refills the matrix values in parallel (pattern made on the first call).
 // The matrix is the same for every component: the dim systems are solved as one, A ⊗ I_dim on
-// interleaved vectors (linalg::InterleavedCsr; the matrix read once per product for all
-// components; before 2026-12-20 one BiCGStab per component). Its stopping test is on the
-// combined residual's 2-norm, which bounds every component's residual.
+// interleaved vectors (before 2026-12-20 one BiCGStab per component), its stopping test on the
+// combined residual's 2-norm, which bounds every component's residual. The operator
+// (MomentumOperator, made on the first call) applies the lattice runs' rows from ũ − u^g and
+// their shared weights; every Picard iterate refills ũ − u^g and the stored rows' entries
+// (before 2026-12-21 all rows were stored: a CSR matrix refilled and read whole).
 int ProjectionSolver::solve_momentum(const std::array<VecX, 3>& ut, const std::array<VecX, 3>& base,
                                      const std::array<VecX, 3>& gp, const std::vector<Vec3>& g,
                                      std::array<VecX, 3>& v, double atol) {
@@ -1529,41 +1508,84 @@ int ProjectionSolver::solve_momentum(const std::array<VecX, 3>& ut, const std::a
   if (!momentum_) {
     auto M = std::make_unique<Momentum>();
     M->kind.resize(static_cast<std::size_t>(n));
-    linalg::HostCsr A;
-    A.rows = A.cols = n;
-    A.rowptr.assign(1, 0);
     for (Index i = 0; i < n; ++i) {
       const auto si = static_cast<std::size_t>(i);
-      const Index m = grid_.stencils.row_size(i);
-      const Index* nb = grid_.stencils.neighbours(i);
       if (grid_.role[si] == NodeRole::fluid) M->kind[si] = Momentum::fluid;
       else if (grid_.conditions[static_cast<std::size_t>(grid_.boundary_of[si])].velocity_dirichlet())
         M->kind[si] = Momentum::velocity;
       else M->kind[si] = Momentum::zero_gradient;
-      if (M->kind[si] == Momentum::velocity) {
-        A.colind.push_back(static_cast<int>(i));
-      } else {
-        for (Index j = 0; j < m; ++j) A.colind.push_back(static_cast<int>(nb[j]));
-      }
-      A.rowptr.push_back(static_cast<int>(A.colind.size()));
     }
-    A.values.assign(A.colind.size(), 0.0);
-    for (Index i = 0; i < n; ++i) A.values[static_cast<std::size_t>(A.rowptr[static_cast<std::size_t>(i)])] = 1.0;
-    const std::vector<gfd::StencilSet::Span>& sp_all = grid_.stencils.spans();
-    M->lattice_run.assign(sp_all.size(), 0);
-    for (std::size_t k = 0; k < sp_all.size(); ++k) {
-      const gfd::StencilSet::Span& sp = sp_all[k];
+    // Runs: the stencil spans of fluid rows with the lattice's (2 dim + 1)-point pattern, their
+    // patterns (column offsets and weights) merged into classes of equal ones; the other rows
+    // stored: velocity rows the identity, zero-gradient rows n·∇, other fluid rows refilled.
+    MomentumRows R;
+    R.dim = dim;
+    R.n = n;
+    R.nu = nu;
+    R.dt = dt;
+    const Index m_lattice = 2 * dim + 1;
+    std::map<std::vector<double>, int> class_of;  // offsets then weights -> class
+    R.csr.rows = 0;
+    R.csr.cols = n;
+    R.csr.rowptr.assign(1, 0);
+    for (const gfd::StencilSet::Span& sp : grid_.stencils.spans()) {
       bool run = sp.shared && sp.end > sp.begin;
       for (Index i = sp.begin; run && i < sp.end; ++i)
-        run = M->kind[static_cast<std::size_t>(i)] == Momentum::fluid && grid_.stencils.row_size(i) == 2 * dim + 1;
-      M->lattice_run[k] = run ? 1 : 0;
+        run = M->kind[static_cast<std::size_t>(i)] == Momentum::fluid && grid_.stencils.row_size(i) == m_lattice;
+      if (run) {
+        const Index* nb = grid_.stencils.neighbours(sp.begin);
+        std::vector<double> key;
+        for (Index j = 0; j < m_lattice; ++j) key.push_back(static_cast<double>(nb[j] - sp.begin));
+        const double* wl = grid_.stencils.weights(sp.begin, gfd::Operator::laplacian);
+        key.insert(key.end(), wl, wl + m_lattice);
+        for (int d = 0; d < dim; ++d) {
+          const double* wd = grid_.stencils.weights(sp.begin, ops[static_cast<std::size_t>(d)]);
+          key.insert(key.end(), wd, wd + m_lattice);
+        }
+        auto [it, fresh] = class_of.emplace(key, static_cast<int>(class_of.size()));
+        if (fresh) {
+          for (Index j = 0; j < m_lattice; ++j) R.offsets.push_back(static_cast<int>(nb[j] - sp.begin));
+          R.weights.insert(R.weights.end(), key.begin() + m_lattice, key.end());
+        }
+        R.runs.push_back({sp.begin, sp.end, it->second});
+        continue;
+      }
+      for (Index i = sp.begin; i < sp.end; ++i) {
+        const auto si = static_cast<std::size_t>(i);
+        const Index m = grid_.stencils.row_size(i);
+        const Index* nb = grid_.stencils.neighbours(i);
+        R.csr_row.push_back(static_cast<int>(i));
+        if (M->kind[si] == Momentum::velocity) {
+          R.csr.colind.push_back(static_cast<int>(i));
+          R.csr.values.push_back(1.0);
+        } else if (M->kind[si] == Momentum::zero_gradient) {  // n·∇ (fixed)
+          const std::size_t first = R.csr.values.size();
+          for (Index j = 0; j < m; ++j) {
+            R.csr.colind.push_back(static_cast<int>(nb[j]));
+            R.csr.values.push_back(0.0);
+          }
+          for (int d = 0; d < dim; ++d) {
+            const double* w = grid_.stencils.weights(i, ops[static_cast<std::size_t>(d)]);
+            for (Index j = 0; j < m; ++j) R.csr.values[first + static_cast<std::size_t>(j)] += grid_.normal[si][d] * w[j];
+          }
+        } else {
+          M->stored_fluid.push_back(static_cast<Index>(R.csr_row.size()) - 1);
+          M->stored_weight_row.push_back(sp.shared ? sp.begin : i);  // a run's rows read its first row's weights
+          for (Index j = 0; j < m; ++j) {
+            R.csr.colind.push_back(static_cast<int>(nb[j]));
+            R.csr.values.push_back(0.0);
+          }
+        }
+        R.csr.rowptr.push_back(static_cast<int>(R.csr.colind.size()));
+      }
     }
+    R.csr.rows = static_cast<Index>(R.csr_row.size());
     if (params_.gfd_filter > 0.0 && !gfd_fluid_.empty() && params_.gfd_filter_sweeps > 0) {
       M->raw.assign(static_cast<std::size_t>(n), 0);
       for (Index i : filter_support2_) M->raw[static_cast<std::size_t>(i)] = 1;
     }
-    M->op = std::make_shared<linalg::CsrMatrix<linalg::DefaultSpace>>(std::move(A));
-    M->op_components = std::make_unique<linalg::InterleavedCsr<linalg::DefaultSpace>>(M->op, dim);
+    M->op = std::make_unique<MomentumOperator<linalg::DefaultSpace>>(std::move(R));
+    log::debug("flow: implicit momentum {}", M->op->describe());
     const linalg::SolverParams sp = linalg::SolverParams{}.with_type("bicgstab").with_preconditioner("jacobi")
                                         .with_rtol(params_.momentum_rtol).with_max_iterations(2000)
                                         .with_null_space("none").with_record_history(false)
@@ -1575,49 +1597,27 @@ int ProjectionSolver::solve_momentum(const std::array<VecX, 3>& ut, const std::a
   }
   Momentum& M = *momentum_;
   if (M.solver->params().atol != atol) M.solver->set_tolerances(params_.momentum_rtol, atol);
-  // Values of the Picard matrix, in place; velocity rows keep their 1.
-  const std::vector<int>& rowptr = M.op->host_rowptr();
-  // By spans of the stencils: the rows of a run share its first row's weights, which then stay
-  // in cache instead of being streamed row by row (the lattice's rows are such runs).
-  const std::vector<gfd::StencilSet::Span>& spans = grid_.stencils.spans();
-  M.op->refill_values([&](double* values) {
-    const auto nspans = static_cast<Index>(spans.size());
-#pragma omp parallel for schedule(dynamic, 16) if (n > 8192)
-    for (Index k = 0; k < nspans; ++k) {
-      const gfd::StencilSet::Span& sp = spans[static_cast<std::size_t>(k)];
-      const double* wl = nullptr;
+  // The Picard iterate: ũ − u^g on every row (the runs' entries follow from it), the stored
+  // fluid rows' entries (picard_entries, as the runs form theirs).
+  const std::vector<int>& stored_row = M.op->stored_rows();
+  const std::vector<int>& stored_ptr = M.op->stored_rowptr();
+  M.op->refill([&](double* a, double* values) {
+    const double* u[3] = {ut[0].data(), ut[1].data(), dim == 3 ? ut[2].data() : nullptr};
+    const double* g[3] = {ug_[0].data(), ug_[1].data(), dim == 3 ? ug_[2].data() : nullptr};
+    parallel_rows(n, [&](Index i) {
+      for (int d = 0; d < dim; ++d) a[dim * i + d] = u[d][i] - g[d][i];
+    });
+    const auto nf = static_cast<Index>(M.stored_fluid.size());
+    parallel_rows(nf, [&](Index f) {
+      const auto k = static_cast<std::size_t>(M.stored_fluid[static_cast<std::size_t>(f)]);
+      const Index i = stored_row[k];
+      const Index w_row = M.stored_weight_row[static_cast<std::size_t>(f)];
+      const double* wl = grid_.stencils.weights(w_row, gfd::Operator::laplacian);
       const double* wd[3] = {nullptr, nullptr, nullptr};
-      if (M.lattice_run[static_cast<std::size_t>(k)]) {
-        wl = grid_.stencils.weights(sp.begin, gfd::Operator::laplacian);
-        for (int d = 0; d < dim; ++d) wd[d] = grid_.stencils.weights(sp.begin, ops[static_cast<std::size_t>(d)]);
-        double* out = values + rowptr[static_cast<std::size_t>(sp.begin)];
-        if (dim == 3) momentum_run<7, 3>(sp.begin, sp.end, wl, wd, ut, ug_, nu, dt, out);
-        else momentum_run<5, 2>(sp.begin, sp.end, wl, wd, ut, ug_, nu, dt, out);
-        continue;
-      }
-      for (Index i = sp.begin; i < sp.end; ++i) {
-        const auto si = static_cast<std::size_t>(i);
-        if (M.kind[si] != Momentum::fluid) continue;
-        if (!sp.shared || wl == nullptr) {
-          const Index w_row = sp.shared ? sp.begin : i;
-          wl = grid_.stencils.weights(w_row, gfd::Operator::laplacian);
-          for (int d = 0; d < dim; ++d) wd[d] = grid_.stencils.weights(w_row, ops[static_cast<std::size_t>(d)]);
-        }
-        double a[3] = {0.0, 0.0, 0.0};
-        for (int d = 0; d < dim; ++d) a[d] = ut[static_cast<std::size_t>(d)][i] - ug_[static_cast<std::size_t>(d)][i];
-        picard_entries(grid_.stencils.row_size(i), dim, wl, wd, a, nu, dt, values + rowptr[si]);
-      }
-    }
-    parallel_rows(boundary_, [&](Index i) {  // zero-gradient rows: n·∇
-      const auto si = static_cast<std::size_t>(i);
-      if (M.kind[si] != Momentum::zero_gradient) return;
-      const Index m = grid_.stencils.row_size(i);
-      double* out = values + rowptr[si];
-      for (Index j = 0; j < m; ++j) out[j] = 0.0;
-      for (int d = 0; d < dim; ++d) {
-        const double* w = grid_.stencils.weights(i, ops[static_cast<std::size_t>(d)]);
-        for (Index j = 0; j < m; ++j) out[j] += grid_.normal[si][d] * w[j];
-      }
+      for (int d = 0; d < dim; ++d) wd[d] = grid_.stencils.weights(w_row, ops[static_cast<std::size_t>(d)]);
+      double ai[3] = {0.0, 0.0, 0.0};
+      for (int d = 0; d < dim; ++d) ai[d] = u[d][i] - g[d][i];
+      picard_entries(grid_.stencils.row_size(i), dim, wl, wd, ai, nu, dt, values + stored_ptr[k]);
     });
   });
   auto bh = Kokkos::create_mirror_view(M.b);
@@ -1639,7 +1639,7 @@ int ProjectionSolver::solve_momentum(const std::array<VecX, 3>& ut, const std::a
   Kokkos::deep_copy(M.x, xh);
   linalg::SolveResult r;
   try {
-    r = M.solver->solve(*M.op_components, M.b, M.x);
+    r = M.solver->solve(*M.op, M.b, M.x);
   } catch (const NumericalError& e) {  // a Krylov breakdown: the iterate has run away
     fail("momentum", fmt::format("the implicit momentum solve failed: {}; reduce dt", e.message()), -1);
   }

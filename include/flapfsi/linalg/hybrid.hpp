@@ -609,7 +609,17 @@ class VertexMultigrid {
   const Vector<Space>& rhs() const { return levels_.front().b; }
   const Vector<Space>& solution() const { return levels_.front().x; }
   /// One V-cycle from x = 0 on the finest level: solution() ≈ A_L⁻¹ rhs().
-  void vcycle() const { vcycle(0); }
+  void vcycle() const { vcycle(0, nullptr); }
+  /// The same with the finest level's solution in x (its first entries; extent ≥ the finest
+  /// level's size) instead of solution(): the hybrid preconditioner's z, so that its lattice
+  /// part needs no copy (hybrid_from_lattice was 2 % of a developed flow step at 2·10⁶ nodes).
+  void vcycle_into(const Vector<Space>& x) const {
+    FLAPFSI_CHECK(x.extent(0) >= levels_.front().x.extent(0), DimensionError,
+                  "vertex multigrid: expected a solution vector of at least {} entries, got {}",
+                  levels_.front().x.extent(0), x.extent(0));
+    const Vector<Space> fine = Kokkos::subview(x, std::make_pair(std::size_t{0}, levels_.front().x.extent(0)));
+    vcycle(0, &fine);
+  }
   std::size_t memory_bytes() const {
     std::size_t s = coarse_lu_ ? coarse_lu_->memory_bytes() : 0;
     for (const auto& L : levels_) s += 3 * 8 * L.b.extent(0);
@@ -625,22 +635,24 @@ class VertexMultigrid {
   };
 
   // from_zero: the first sweep as on x = 0 (x is not read, so it need not be zeroed first).
-  void smooth(const Level& L, int sweeps, bool reverse, bool from_zero = false) const {
-    for (int s = 0; s < sweeps; ++s) vertex_rbgs_sweep<Space>(L.c, L.b, L.x, reverse ? 1 : 0, from_zero && s == 0);
+  void smooth(const Level& L, const Vector<Space>& x, int sweeps, bool reverse, bool from_zero = false) const {
+    for (int s = 0; s < sweeps; ++s) vertex_rbgs_sweep<Space>(L.c, L.b, x, reverse ? 1 : 0, from_zero && s == 0);
   }
 
-  void vcycle(std::size_t l) const {
+  // x_fine: the finest level's solution vector when not its own (vcycle_into).
+  void vcycle(std::size_t l, const Vector<Space>* x_fine) const {
     const Level& L = levels_[l];
+    const Vector<Space>& X = l == 0 && x_fine != nullptr ? *x_fine : L.x;
     if (l + 1 == levels_.size() && coarse_lu_) {  // exact (host) solve of the coarsest level
       auto bh = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), L.b);
       const std::vector<double> xh = coarse_lu_->solve(std::vector<double>(bh.data(), bh.data() + bh.extent(0)),
                                                        /*refine=*/false);
       Kokkos::View<const double*, Kokkos::HostSpace, Kokkos::MemoryTraits<Kokkos::Unmanaged>> xv(xh.data(), xh.size());
-      Kokkos::deep_copy(L.x, xv);
+      Kokkos::deep_copy(X, xv);
       return;
     }
     const bool coarsest = l + 1 == levels_.size();
-    if (coarsest || params_.mg_pre_sweeps == 0) Kokkos::deep_copy(L.x, 0.0);
+    if (coarsest || params_.mg_pre_sweeps == 0) Kokkos::deep_copy(X, 0.0);
     if (coarsest) {
       if (singular_) {
         const double m = dot<Space>(coarse_left_, L.b);
@@ -650,18 +662,18 @@ class VertexMultigrid {
             KOKKOS_LAMBDA(const int i) { b(i) -= m; });
       }
       const int half = (params_.mg_coarse_sweeps + 1) / 2;
-      smooth(L, half, false);
-      smooth(L, half, true);
-      if (singular_) project_zero_mean<Space>(L.x);
+      smooth(L, X, half, false);
+      smooth(L, X, half, true);
+      if (singular_) project_zero_mean<Space>(X);
       return;
     }
     const Level& C = levels_[l + 1];
-    smooth(L, params_.mg_pre_sweeps, false, /*from_zero=*/true);  // (x = 0 not filled: see smooth)
-    vertex_residual<Space>(L.c, L.b, L.x, L.r);
+    smooth(L, X, params_.mg_pre_sweeps, false, /*from_zero=*/true);  // (x = 0 not filled: see smooth)
+    vertex_residual<Space>(L.c, L.b, X, L.r);
     vertex_restrict<Space>(L.c, C.c, L.r, C.b);
-    vcycle(l + 1);
-    vertex_prolong_add<Space>(L.c, C.c, C.x, L.x);
-    smooth(L, params_.mg_post_sweeps, true);
+    vcycle(l + 1, nullptr);
+    vertex_prolong_add<Space>(L.c, C.c, C.x, X);
+    smooth(L, X, params_.mg_post_sweeps, true);
   }
 
   SolverParams params_;
@@ -679,16 +691,16 @@ void hybrid_to_lattice(const Vector<Space>& w, const Vector<Space>& r, const Vec
       "flapfsi::linalg::hybrid_to_lattice", Kokkos::RangePolicy<Space>(0, bl.extent(0)),
       KOKKOS_LAMBDA(const int i) { bl(i) = w(i) * r(i); });
 }
-/// z = x_L where w != 0, r / A_ii elsewhere (and on the extra unknowns).
+/// z_i = r_i / A_ii on the rows the lattice multigrid does not feed (w = 0, and the extra
+/// unknowns); the others hold its solution (vcycle_into).
 template <class Space>
-void hybrid_from_lattice(const Vector<Space>& w, const Vector<Space>& inv_diag,
-                         const Vector<Space>& xl, const Vector<Space>& r, const Vector<Space>& z) {
-  const int nl = static_cast<int>(xl.extent(0));
+void hybrid_jacobi_rows(const Kokkos::View<const int*, typename Space::memory_space>& rows,
+                        const Vector<Space>& inv_diag, const Vector<Space>& r, const Vector<Space>& z) {
   Kokkos::parallel_for(
-      "flapfsi::linalg::hybrid_from_lattice", Kokkos::RangePolicy<Space>(0, z.extent(0)),
-      KOKKOS_LAMBDA(const int i) {
-        if (i < nl && w(i) != 0.0) z(i) = xl(i);
-        else z(i) = inv_diag(i) * r(i);
+      "flapfsi::linalg::hybrid_jacobi_rows", Kokkos::RangePolicy<Space>(0, rows.extent(0)),
+      KOKKOS_LAMBDA(const int k) {
+        const int i = rows(k);
+        z(i) = inv_diag(i) * r(i);
       });
 }
 /// One damped Jacobi sweep of the assembled rows on z (all rows read the old z):
@@ -756,6 +768,10 @@ class HybridMultigrid {
         w[s] = 2.0 * R.lattice.dim() * c.c / diag[s];
       }
     }
+    std::vector<int> jacobi_rows;
+    for (std::size_t i = 0; i < diag.size(); ++i)
+      if (static_cast<Index>(i) >= nl || w[i] == 0.0) jacobi_rows.push_back(static_cast<int>(i));
+    jacobi_rows_ = copy_to_space<int, typename Space::memory_space>("flapfsi::linalg::hmg_jacobi_rows", jacobi_rows);
     weight_ = copy_to_space<double, typename Space::memory_space>("flapfsi::linalg::hmg_weight", w);
     inv_diag_ = copy_to_space<double, typename Space::memory_space>("flapfsi::linalg::hmg_inv_diag", inv);
     row_of_ = A.assembled_row_of();
@@ -770,8 +786,8 @@ class HybridMultigrid {
 
   void apply(const Vector<Space>& r, const Vector<Space>& z) const {
     detail::hybrid_to_lattice<Space>(weight_, r, mg_.rhs());
-    mg_.vcycle();
-    detail::hybrid_from_lattice<Space>(weight_, inv_diag_, mg_.solution(), r, z);
+    mg_.vcycle_into(z);  // z = x_L where w != 0 (its lattice part)
+    detail::hybrid_jacobi_rows<Space>(jacobi_rows_, inv_diag_, r, z);
     if (block_) block_->solve(r, z);
     for (int k = 0; k < params_.mg_assembled_sweeps; ++k)
       detail::hybrid_assembled_jacobi<Space>(row_of_, rowptr_, colind_, values_, inv_diag_,
@@ -779,7 +795,7 @@ class HybridMultigrid {
   }
   int levels() const { return mg_.levels(); }
   std::size_t memory_bytes() const {
-    return mg_.memory_bytes() + 8 * (weight_.extent(0) + inv_diag_.extent(0) + delta_.extent(0)) +
+    return mg_.memory_bytes() + 8 * (weight_.extent(0) + inv_diag_.extent(0) + delta_.extent(0)) + 4 * jacobi_rows_.extent(0) +
            (block_ ? block_->memory_bytes() : 0);
   }
 
@@ -788,6 +804,7 @@ class HybridMultigrid {
   VertexMultigrid<Space> mg_;
   Vector<Space> weight_, inv_diag_;
   Kokkos::View<const int*, typename Space::memory_space> row_of_, rowptr_, colind_;
+  Kokkos::View<const int*, typename Space::memory_space> jacobi_rows_;  ///< hybrid_jacobi_rows' rows
   Kokkos::View<const double*, typename Space::memory_space> values_;
   Vector<Space> delta_;
   std::uint64_t built_for_ = 0;

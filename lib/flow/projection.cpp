@@ -1598,14 +1598,24 @@ int ProjectionSolver::solve_momentum(const std::array<VecX, 3>& ut, const std::a
   Momentum& M = *momentum_;
   if (M.solver->params().atol != atol) M.solver->set_tolerances(params_.momentum_rtol, atol);
   // The Picard iterate: ũ − u^g on every row (the runs' entries follow from it), the stored
-  // fluid rows' entries (picard_entries, as the runs form theirs).
+  // fluid rows' entries (picard_entries, as the runs form theirs); in the same pass over the
+  // rows the interleaved right-hand side (base − Δt ∇φ on fluid rows, the velocity rows' values
+  // below, zero elsewhere) and first iterate ũ.
+  auto bh = Kokkos::create_mirror_view(M.b);
+  auto xh = Kokkos::create_mirror_view(M.x);
   const std::vector<int>& stored_row = M.op->stored_rows();
   const std::vector<int>& stored_ptr = M.op->stored_rowptr();
   M.op->refill([&](double* a, double* values) {
     const double* u[3] = {ut[0].data(), ut[1].data(), dim == 3 ? ut[2].data() : nullptr};
     const double* g[3] = {ug_[0].data(), ug_[1].data(), dim == 3 ? ug_[2].data() : nullptr};
     parallel_rows(n, [&](Index i) {
-      for (int d = 0; d < dim; ++d) a[dim * i + d] = u[d][i] - g[d][i];
+      const bool fluid = M.kind[static_cast<std::size_t>(i)] == Momentum::fluid;
+      for (int d = 0; d < dim; ++d) {
+        const auto sd = static_cast<std::size_t>(d);
+        a[dim * i + d] = u[d][i] - g[d][i];
+        bh(dim * i + d) = fluid ? base[sd][i] - dt * gp[sd][i] : 0.0;
+        xh(dim * i + d) = u[d][i];
+      }
     });
     const auto nf = static_cast<Index>(M.stored_fluid.size());
     parallel_rows(nf, [&](Index f) {
@@ -1619,16 +1629,6 @@ int ProjectionSolver::solve_momentum(const std::array<VecX, 3>& ut, const std::a
       for (int d = 0; d < dim; ++d) ai[d] = u[d][i] - g[d][i];
       picard_entries(grid_.stencils.row_size(i), dim, wl, wd, ai, nu, dt, values + stored_ptr[k]);
     });
-  });
-  auto bh = Kokkos::create_mirror_view(M.b);
-  auto xh = Kokkos::create_mirror_view(M.x);
-  parallel_rows(n, [&](Index i) {
-    const bool fluid = M.kind[static_cast<std::size_t>(i)] == Momentum::fluid;
-    for (int a = 0; a < dim; ++a) {
-      const auto sa = static_cast<std::size_t>(a);
-      bh(dim * i + a) = fluid ? base[sa][i] - dt * gp[sa][i] : 0.0;
-      xh(dim * i + a) = ut[sa][i];
-    }
   });
   parallel_rows(static_cast<Index>(boundary_.size()), [&](Index b) {
     const auto sb = static_cast<std::size_t>(b);

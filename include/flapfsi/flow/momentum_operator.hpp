@@ -135,7 +135,8 @@ class MomentumOperator final : public linalg::LinearOperator<Space> {
     colind_ = linalg::copy_to_space<int, memory_space>("flapfsi::flow::momentum_colind", host_.csr.colind);
     values_ = linalg::copy_to_space<double, memory_space>("flapfsi::flow::momentum_values", host_.csr.values);
     a_ = vector_type("flapfsi::flow::momentum_a", static_cast<std::size_t>(dim * host_.n));
-    a_host_.assign(static_cast<std::size_t>(dim * host_.n), 0.0);
+    // (a's host copy: refill's buffer off the host; on the host made when to_host_csr asks)
+    if constexpr (!linalg::host_space_v<Space>) a_host_.assign(static_cast<std::size_t>(dim * host_.n), 0.0);
     id_ = linalg::detail::next_operator_id();
   }
 
@@ -401,8 +402,8 @@ class MomentumOperator final : public linalg::LinearOperator<Space> {
 
   void sync_host() const {
     if constexpr (linalg::host_space_v<Space>) {
-      if (!host_stale_) return;
-      for (std::size_t k = 0; k < a_host_.size(); ++k) a_host_[k] = a_(k);
+      if (!host_stale_ && a_host_.size() == a_.extent(0)) return;
+      a_host_.assign(a_.data(), a_.data() + a_.extent(0));
       for (std::size_t k = 0; k < host_.csr.values.size(); ++k) host_.csr.values[k] = values_(k);
       host_stale_ = false;
     }

@@ -100,6 +100,16 @@ KOKKOS_INLINE_FUNCTION double momentum_entry(int j, const double* a, const W& w,
   for (int d = 0; d < Dim; ++d) c -= a[d] * w((1 + d) * M + j);
   return (j == 0 ? 1.0 : 0.0) - half_dt * c;
 }
+/// s[c] += Σ_p values(p) x(K colind(p) + c) over stored row k, in the row's order.
+template <int K, class IView, class DView, class XView>
+KOKKOS_INLINE_FUNCTION void momentum_stored_sum(const IView& rowptr, const IView& colind, const DView& values, int k,
+                                                const XView& x, double* s) {
+  for (int p = rowptr(k); p < rowptr(k + 1); ++p) {
+    const double e = values(p);
+    const int col = K * colind(p);
+    for (int c = 0; c < K; ++c) s[c] += e * x(col + c);
+  }
+}
 }  // namespace detail
 
 template <class Space = linalg::DefaultSpace>
@@ -314,11 +324,7 @@ class MomentumOperator final : public linalg::LinearOperator<Space> {
         KOKKOS_LAMBDA(const int k) {
           double s[K];
           for (int c = 0; c < K; ++c) s[c] = 0.0;
-          for (int p = rowptr(k); p < rowptr(k + 1); ++p) {
-            const double e = values(p);
-            const int col = K * colind(p);
-            for (int c = 0; c < K; ++c) s[c] += e * x(col + c);
-          }
+          detail::momentum_stored_sum<K>(rowptr, colind, values, k, x, s);
           const int i = csr_row(k);
           for (int c = 0; c < K; ++c) y(K * i + c) = s[c];
         });
@@ -353,12 +359,7 @@ class MomentumOperator final : public linalg::LinearOperator<Space> {
               for (int c = 0; c < K; ++c) s[c] += e * x(col + c);
             }
           } else {
-            const int k = -1 - q;
-            for (int p = rowptr(k); p < rowptr(k + 1); ++p) {
-              const double e = values(p);
-              const int col = K * colind(p);
-              for (int c = 0; c < K; ++c) s[c] += e * x(col + c);
-            }
+            detail::momentum_stored_sum<K>(rowptr, colind, values, -1 - q, x, s);
           }
           for (int c = 0; c < K; ++c) y(K * i + c) = s[c];
         });

@@ -19,7 +19,12 @@
 // first timed step's number), "steps",
 // "ns_per_node_step", "projection_iterations_per_step", "pressure_iterations_per_step",
 // "momentum_iterations_per_step", "seconds_per_step", "momentum_fraction",
-// "pressure_fraction", "correct_fraction", "rows_in_stencil_runs" (the fraction of stencil rows applied from shared run patterns)}], "target_ns_per_node_step": 400, "note": ...}.
+// "pressure_fraction", "correct_fraction", "rows_in_stencil_runs" (the fraction of stencil rows applied from shared run patterns),
+// "copy_GBps" (a STREAM-style copy with all threads, 2 × 256 MB, best of 5, measured right after
+// the row's steps: the memory bandwidth in the machine's state the row ran in), "step_in_field_copies"
+// (seconds_per_step over the time of that copy for one field of `nodes` doubles: the step's cost in
+// copies, comparable across machine states, which on the dev box move the step time by up to 1.4×
+// within minutes)}], "target_ns_per_node_step": 400, "note": ...}.
 // Cases: the 2-D cavity (Re 100, 128², cached LU), the 2-D cylinder cloud (Re 100, hybrid,
 // implicit momentum), 3-D cavities (Re 100, BiCGStab pressure with multigrid on the hybrid
 // operator, and with Jacobi on the assembled matrix) and the 3-D sphere (multigrid). The
@@ -64,6 +69,22 @@ bool wanted_any(std::initializer_list<std::string> names) {
   return std::any_of(names.begin(), names.end(), [](const std::string& n) { return wanted(n); });
 }
 
+// The bandwidth of a copy with all threads (GB/s, bytes read + written), arrays past any cache.
+double copy_bandwidth_GBps() {
+  const int len = 1 << 25;  // 256 MB per array
+  Kokkos::View<double*> a("flapfsi::bench::copy_a", len), b("flapfsi::bench::copy_b", len);
+  Kokkos::deep_copy(a, 1.0);
+  Kokkos::deep_copy(b, 0.0);
+  double best = 1e300;
+  for (int r = 0; r < 5; ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    Kokkos::parallel_for("flapfsi::bench::copy", Kokkos::RangePolicy<>(0, len), KOKKOS_LAMBDA(const int i) { b(i) = a(i); });
+    Kokkos::fence();
+    best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  return 2.0 * 8.0 * static_cast<double>(len) / best / 1e9;
+}
+
 // One row: `steps` timed steps of s (they continue from its current state).
 std::string timed_row(const std::string& name, ProjectionSolver& s, const FlowParams& prm, int steps) {
   StepReport sum;
@@ -78,6 +99,7 @@ std::string timed_row(const std::string& name, ProjectionSolver& s, const FlowPa
     sum.seconds_correct += r.seconds_correct;
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double copy_gbps = copy_bandwidth_GBps();
   const double parts = sum.seconds_momentum + sum.seconds_pressure + sum.seconds_correct;
   const Index n = s.grid().size();
   const Index gfd = s.grid().count(NodeOrigin::meshless) + s.grid().count(NodeOrigin::meshless_surface) +
@@ -87,13 +109,15 @@ std::string timed_row(const std::string& name, ProjectionSolver& s, const FlowPa
       "\"first_step\": {}, \"steps\": {}, \"ns_per_node_step\": {:.1f}, \"projection_iterations_per_step\": {:.2f}, "
       "\"pressure_iterations_per_step\": {:.1f}, \"momentum_iterations_per_step\": {:.1f}, "
       "\"seconds_per_step\": {:.4f}, \"momentum_fraction\": {:.3f}, \"pressure_fraction\": {:.3f}, "
-      "\"correct_fraction\": {:.3f}, \"rows_in_stencil_runs\": {:.3f}}}",
+      "\"correct_fraction\": {:.3f}, \"rows_in_stencil_runs\": {:.3f}, \"copy_GBps\": {:.2f}, "
+      "\"step_in_field_copies\": {:.1f}}}",
       name, s.grid().dim, n, gfd, prm.pressure_solver == "direct" ? "umfpack (cached LU)" : prm.krylov.type + "+" + prm.krylov.preconditioner,
       s.state().step - steps + 1, steps, wall / steps / static_cast<double>(n) * 1e9,
       static_cast<double>(sum.iterations) / steps, static_cast<double>(sum.pressure_iterations) / steps,
       static_cast<double>(sum.momentum_iterations) / steps, wall / steps, sum.seconds_momentum / parts,
       sum.seconds_pressure / parts, sum.seconds_correct / parts,
-      static_cast<double>(s.grid().stencils.rows_in_runs()) / static_cast<double>(n));
+      static_cast<double>(s.grid().stencils.rows_in_runs()) / static_cast<double>(n), copy_gbps,
+      wall / steps / (16.0 * static_cast<double>(n) / (copy_gbps * 1e9)));
 }
 
 // `warm` untimed steps from u0, then `steps` timed ones. With developed > 0 the same solver

@@ -105,9 +105,8 @@ void derivative_run(Index origin, Index begin, Index end, const Index* cols, con
 
 // True when the span is a run of rows sharing the lattice's (2 Dim + 1)-point pattern, the
 // rows derivative_run takes in SIMD lanes.
-template <int Dim>
-bool lattice_run(const gfd::StencilSet& st, const gfd::StencilSet::Span& sp) {
-  return sp.shared && st.row_size(sp.begin) == 2 * Dim + 1;
+inline bool lattice_run(const gfd::StencilSet& st, const gfd::StencilSet::Span& sp, int dim) {
+  return sp.shared && sp.end > sp.begin && st.row_size(sp.begin) == 2 * dim + 1;
 }
 
 // −Σ_c (u_c − u^g_c) d[c][a] for c < n in order from 0: the convective term of component a at
@@ -148,7 +147,7 @@ void derivative_sums(const gfd::StencilSet& st, const Value& value, const Fn& fn
     const Index* cols = nullptr;
     Index m = 0;
     constexpr Index lattice_m = 2 * Dim + 1;  // the Cartesian rows' pattern
-    if (lattice_run<Dim>(st, sp)) {
+    if (lattice_run(st, sp, Dim)) {
       for (int c = 0; c < NOps; ++c) w[c] = st.weights(sp.begin, ops[static_cast<std::size_t>(c)]);
       derivative_run<lattice_m, NOps, NF, Diagonal>(sp.begin, sp.begin, sp.end, st.neighbours(sp.begin), w, value, fn);
       continue;
@@ -232,7 +231,7 @@ void derivative_sums_on(const gfd::StencilSet& st, const std::vector<Index>& row
       const auto it = std::upper_bound(spans.begin(), spans.end(), r,
                                        [](Index x, const gfd::StencilSet::Span& sp) { return x < sp.begin; }) - 1;
       const double* w[Dim];
-      if (lattice_run<Dim>(st, *it)) {
+      if (lattice_run(st, *it, Dim)) {
         Index k2 = k + 1;
         while (k2 < k_end && rows[static_cast<std::size_t>(k2)] == r + (k2 - k) && r + (k2 - k) < it->end) ++k2;
         for (int c = 0; c < Dim; ++c) w[c] = st.weights(it->begin, ops[static_cast<std::size_t>(c)]);
@@ -1529,9 +1528,8 @@ int ProjectionSolver::solve_momentum(const std::array<VecX, 3>& ut, const std::a
     R.csr.cols = n;
     R.csr.rowptr.assign(1, 0);
     for (const gfd::StencilSet::Span& sp : grid_.stencils.spans()) {
-      bool run = sp.shared && sp.end > sp.begin;
-      for (Index i = sp.begin; run && i < sp.end; ++i)
-        run = M->kind[static_cast<std::size_t>(i)] == Momentum::fluid && grid_.stencils.row_size(i) == m_lattice;
+      bool run = lattice_run(grid_.stencils, sp, dim);  // (a run's rows share its first row's pattern)
+      for (Index i = sp.begin; run && i < sp.end; ++i) run = M->kind[static_cast<std::size_t>(i)] == Momentum::fluid;
       if (run) {
         const Index* nb = grid_.stencils.neighbours(sp.begin);
         std::vector<double> key;

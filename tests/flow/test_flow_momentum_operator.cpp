@@ -217,35 +217,21 @@ TEST_CASE("momentum operator: BiCGStab with Jacobi agrees with UMFPACK on the as
 }
 
 TEST_CASE("momentum operator: inconsistent rows get a clear error") {
-  Case c = make_case(3, 5u);
-  {
+  const Case c = make_case(3, 5u);
+  // the operator built from c's rows changed by `edit` throws a DimensionError saying `what`
+  auto refused = [&](const auto& edit, const std::string& what) {
     MomentumRows R = c.rows;
-    R.runs.pop_back();  // its rows are in neither a run nor a stored row
+    edit(R);
     try {
       MomentumOperator<Space> op(R);
       FAIL("expected DimensionError");
     } catch (const DimensionError& e) {
-      CHECK_THAT(std::string(e.what()), contains("lies in 0 of the runs and stored rows"));
+      CHECK_THAT(std::string(e.what()), contains(what));
     }
-  }
-  {
-    MomentumRows R = c.rows;
-    std::swap(R.csr.colind[0], R.csr.colind[1]);  // stored row 0 no longer starts with its diagonal
-    try {
-      MomentumOperator<Space> op(R);
-      FAIL("expected DimensionError");
-    } catch (const DimensionError& e) {
-      CHECK_THAT(std::string(e.what()), contains("must start with its diagonal entry"));
-    }
-  }
-  {
-    MomentumRows R = c.rows;
-    R.weights.pop_back();
-    try {
-      MomentumOperator<Space> op(R);
-      FAIL("expected DimensionError");
-    } catch (const DimensionError& e) {
-      CHECK_THAT(std::string(e.what()), contains("weights per pattern class"));
-    }
-  }
+  };
+  // a run's rows in neither a run nor a stored row
+  refused([](MomentumRows& R) { R.runs.pop_back(); }, "lies in 0 of the runs and stored rows");
+  // stored row 0 no longer starts with its diagonal
+  refused([](MomentumRows& R) { std::swap(R.csr.colind[0], R.csr.colind[1]); }, "must start with its diagonal entry");
+  refused([](MomentumRows& R) { R.weights.pop_back(); }, "weights per pattern class");
 }

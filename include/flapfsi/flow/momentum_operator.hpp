@@ -121,22 +121,7 @@ class MomentumOperator final : public linalg::LinearOperator<Space> {
   explicit MomentumOperator(MomentumRows rows) : host_(std::move(rows)) {
     host_.validate();
     const int dim = host_.dim;
-    // per node: its class (run rows) or −1 − its stored row
-    std::vector<int> cls(static_cast<std::size_t>(host_.n), 0);
-    std::vector<char> seen(static_cast<std::size_t>(host_.n), 0);
-    for (const MomentumRows::Run& r : host_.runs)
-      for (Index i = r.begin; i < r.end; ++i) {
-        cls[static_cast<std::size_t>(i)] = r.cls;
-        seen[static_cast<std::size_t>(i)] = 1;
-      }
-    for (std::size_t k = 0; k < host_.csr_row.size(); ++k) {
-      cls[static_cast<std::size_t>(host_.csr_row[k])] = -1 - static_cast<int>(k);
-      seen[static_cast<std::size_t>(host_.csr_row[k])] += 1;
-    }
-    for (Index i = 0; i < host_.n; ++i)
-      FLAPFSI_CHECK(seen[static_cast<std::size_t>(i)] == 1, DimensionError,
-                    "MomentumOperator: node {} lies in {} of the runs and stored rows, expected exactly one", i,
-                    static_cast<int>(seen[static_cast<std::size_t>(i)]));
+    const std::vector<int> cls = node_classes(host_);
     cls_ = linalg::copy_to_space<int, memory_space>("flapfsi::flow::momentum_class", cls);
     offsets_ = linalg::copy_to_space<int, memory_space>("flapfsi::flow::momentum_offsets", host_.offsets);
     weights_ = linalg::copy_to_space<double, memory_space>("flapfsi::flow::momentum_weights", host_.weights);
@@ -155,8 +140,6 @@ class MomentumOperator final : public linalg::LinearOperator<Space> {
   /// refill's values go.
   const std::vector<int>& stored_rows() const { return host_.csr_row; }
   const std::vector<int>& stored_rowptr() const { return host_.csr.rowptr; }
-  int dim() const { return host_.dim; }
-  Index nodes() const { return host_.n; }
 
   /// New values: fill(double* a, double* values) writes a[dim i + d] = (ũ − u^g)_d on (at
   /// least) every run row i and the stored rows' entries (values[k] of csr's entry k). In a
@@ -202,11 +185,7 @@ class MomentumOperator final : public linalg::LinearOperator<Space> {
     sync_host();
     const int K = host_.dim, m = 2 * K + 1;
     const double half_dt = 0.5 * host_.dt;
-    std::vector<int> cls(static_cast<std::size_t>(host_.n), 0);
-    for (const MomentumRows::Run& r : host_.runs)
-      for (Index i = r.begin; i < r.end; ++i) cls[static_cast<std::size_t>(i)] = r.cls;
-    for (std::size_t k = 0; k < host_.csr_row.size(); ++k)
-      cls[static_cast<std::size_t>(host_.csr_row[k])] = -1 - static_cast<int>(k);
+    const std::vector<int> cls = node_classes(host_);
     linalg::HostCsr out;
     out.rows = out.cols = K * host_.n;
     out.rowptr.push_back(0);
@@ -252,12 +231,28 @@ class MomentumOperator final : public linalg::LinearOperator<Space> {
                        host_.csr_row.size());
   }
   std::uint64_t values_id() const override { return id_; }
-  std::size_t memory_bytes() const {
-    return 4 * (cls_.extent(0) + offsets_.extent(0) + csr_row_.extent(0) + rowptr_.extent(0) + colind_.extent(0)) +
-           8 * (weights_.extent(0) + values_.extent(0) + a_.extent(0)) + 24 * host_.runs.size();
+ private:
+  // Per node: its run's class, or −1 − its stored row; DimensionError unless every node lies in
+  // exactly one run or stored row.
+  static std::vector<int> node_classes(const MomentumRows& R) {
+    std::vector<int> cls(static_cast<std::size_t>(R.n), 0);
+    std::vector<int> seen(static_cast<std::size_t>(R.n), 0);
+    for (const MomentumRows::Run& r : R.runs)
+      for (Index i = r.begin; i < r.end; ++i) {
+        cls[static_cast<std::size_t>(i)] = r.cls;
+        ++seen[static_cast<std::size_t>(i)];
+      }
+    for (std::size_t k = 0; k < R.csr_row.size(); ++k) {
+      cls[static_cast<std::size_t>(R.csr_row[k])] = -1 - static_cast<int>(k);
+      ++seen[static_cast<std::size_t>(R.csr_row[k])];
+    }
+    for (Index i = 0; i < R.n; ++i)
+      FLAPFSI_CHECK(seen[static_cast<std::size_t>(i)] == 1, DimensionError,
+                    "MomentumOperator: node {} lies in {} of the runs and stored rows, expected exactly one", i,
+                    seen[static_cast<std::size_t>(i)]);
+    return cls;
   }
 
- private:
   // (free of `this` inside the kernels: the views and scalars are copied into locals first)
   template <int Dim>
   void apply_dim(const vector_type& x, const vector_type& y) const {

@@ -172,9 +172,10 @@ class CsrMatrix final : public LinearOperator<Space> {
 
 /// A ⊗ I_K: the CSR matrix A applied to each of K interleaved components (entry K i + c of a
 /// vector is component c of row i) — K systems with one matrix solved as one, the matrix read
-/// once per product for all of them (the flow solver's momentum components, whose Picard
-/// matrix is the same for each). Keeps a shared reference to A: refilling A's values changes
-/// this operator too (values_id() is A's).
+/// once per product for all of them (e.g. the velocity components of a momentum equation
+/// whose matrix is the same for each; the flow solver's own, whose rows mostly follow from
+/// the advecting velocity, is flow::MomentumOperator). Keeps a shared reference to A:
+/// refilling A's values changes this operator too (values_id() is A's).
 template <class Space = DefaultSpace>
 class InterleavedCsr final : public LinearOperator<Space> {
  public:
